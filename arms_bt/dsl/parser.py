@@ -1,0 +1,341 @@
+"""Parsing ``.task`` source into a :class:`~arms_bt.dsl.ast.Program`, with located syntax errors.
+
+The grammar is ``task.lark`` (LALR(1), lark's contextual lexer, positions
+propagated). Parsing drives lark's interactive parser so that after a syntax
+error it can repair the token stream (insert, delete or replace one token,
+whichever lets most of the following tokens through) and go on: every
+syntax error of a file is reported, in source order, and the rest of the
+file still yields a syntax tree for the checker. Both the parse and the
+transformation to dataclasses are iterative, so depth never overflows the
+Python stack.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from lark import Lark, Token, Transformer_NonRecursive, Tree, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from lark.parsers.lalr_interactive_parser import InteractiveParser
+
+from arms_bt.dsl import ast as a
+from arms_bt.dsl import syntax
+from arms_bt.dsl.braces import BraceScan, scan_braces
+from arms_bt.dsl.diagnostics import Diagnostic, LineIndex, did_you_mean, sort_diagnostics
+from arms_bt.errors import InputError
+
+__all__ = ["ParseResult", "get_parser", "parse", "parse_source"]
+
+_LOOKAHEAD = 6
+_QUIET_AFTER_ERROR = 3
+_MAX_SYNTAX_ERRORS = 100
+
+
+@functools.lru_cache(maxsize=1)
+def get_parser() -> Lark:
+    """The one parser for ``task.lark``, built on first use."""
+    return Lark.open(
+        "task.lark", rel_to=__file__, parser="lalr", lexer="contextual",
+        propagate_positions=True, maybe_placeholders=True,
+    )
+
+
+def _span(item: Any) -> a.Span:
+    """The span of a token or of a rule's ``meta``."""
+    return a.Span(item.line, item.column, item.end_line, item.end_column, item.start_pos, item.end_pos)
+
+
+def _split_number(raw: str) -> tuple[int | float, str | None]:
+    end = 0
+    while end < len(raw) and (raw[end].isdigit() or raw[end] in "+-."):
+        end += 1
+    number, unit = raw[:end], raw[end:] or None
+    value: int | float = float(number) if "." in number else int(number)
+    return value, unit
+
+
+@v_args(meta=True)
+class _ToAst(Transformer_NonRecursive):  # type: ignore[type-arg]
+    """Parse tree to AST dataclasses, bottom-up and without recursion."""
+
+    def name(self, meta: Any, children: list[Token]) -> a.Name:
+        return a.Name(str(children[0]), _span(children[0]))
+
+    def names(self, meta: Any, children: list[a.Name]) -> tuple[a.Name, ...]:
+        return tuple(children)
+
+    def value(self, meta: Any, children: list[Token]) -> Token:
+        return children[0]
+
+    def option(self, meta: Any, children: list[Any]) -> a.Option:
+        key, token = children
+        raw = str(token)
+        if token.type == "NUMBER" and raw:
+            value, unit = _split_number(raw)
+            return a.Option(key, raw, value, unit, _span(meta))
+        return a.Option(key, raw, raw, None, _span(meta))
+
+    def options(self, meta: Any, children: list[a.Option]) -> tuple[a.Option, ...]:
+        return tuple(children)
+
+    def arm(self, meta: Any, children: list[a.Name]) -> a.Name:
+        return children[0]
+
+    def block(self, meta: Any, children: list[a.Stmt]) -> tuple[a.Stmt, ...]:
+        return tuple(children)
+
+    def estimate(self, meta: Any, children: list[Any]) -> a.Estimate:
+        return a.Estimate(_span(meta), children[0] or ())
+
+    def beh(self, meta: Any, children: list[Any]) -> a.Beh:
+        name, objects, arm, options = children
+        return a.Beh(name, objects or (), arm, options or (), _span(meta))
+
+    def seq(self, meta: Any, children: list[Any]) -> a.Seq:
+        return a.Seq(children[0], children[1] or (), _span(meta))
+
+    def linked(self, meta: Any, children: list[Any]) -> a.Linked:
+        return a.Linked(children[0], children[1] or (), _span(meta))
+
+    def choose(self, meta: Any, children: list[Any]) -> a.Choose:
+        return a.Choose(children[0], children[1] or (), _span(meta))
+
+    def route(self, meta: Any, children: list[Any]) -> a.Route:
+        return a.Route(children[0], children[1], children[2] or (), _span(meta))
+
+    def call(self, meta: Any, children: list[Any]) -> a.Call:
+        return a.Call(children[0], children[1] or (), children[2] or (), _span(meta))
+
+    def task(self, meta: Any, children: list[Any]) -> a.Task:
+        return a.Task(children[0], children[1], _span(meta))
+
+    def define(self, meta: Any, children: list[Any]) -> a.Define:
+        return a.Define(children[0], children[1] or (), children[2], _span(meta))
+
+    def scene(self, meta: Any, children: list[Token]) -> a.Name:
+        token = children[0]
+        return a.Name(str(token)[1:-1], _span(token))
+
+    def start(self, meta: Any, children: list[Any]) -> list[Any]:
+        return list(children)
+
+
+@dataclass(frozen=True)
+class ParseResult:
+    """A parse: the program (``None`` only if nothing could be salvaged) and its syntax diagnostics.
+
+    ``repairs`` holds the offsets where the parser inserted or dropped tokens
+    to recover; the checker skips shape checks on nodes that span one.
+    """
+
+    program: a.Program | None
+    diagnostics: tuple[Diagnostic, ...]
+    repairs: tuple[int, ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        return not any(d.severity == "error" for d in self.diagnostics)
+
+
+def _program(items: Iterable[Any], source: str, path: Path) -> a.Program:
+    items = list(items)
+    scenes = tuple(i for i in items if isinstance(i, a.Name))
+    return a.Program(
+        path=path, source=source, scene=scenes[0] if scenes else None,
+        tasks=tuple(i for i in items if isinstance(i, a.Task)),
+        defines=tuple(i for i in items if isinstance(i, a.Define)),
+        scenes=scenes,
+    )
+
+
+class _Recovering:
+    """One parse with error recovery (see the module docstring)."""
+
+    def __init__(self, source: str, path: str, index: LineIndex, stray: tuple[int, ...] = ()) -> None:
+        self.source, self.path, self.index = source, path, index
+        self.stray = frozenset(stray)
+        self.diags: list[Diagnostic] = []
+        self.repairs: list[int] = []
+        self.count = 0
+        self.last_error = -_QUIET_AFTER_ERROR - 1
+        self.last_score = 0
+        self.last_yielded: int | None = None
+        self.history: list[Token] = []
+        end_line, end_column = index.position(len(source))
+        self.eof = Token("$END", "", len(source), end_line, end_column, end_line, end_column, len(source))
+
+    def _token(self, type_: str, at: Token) -> Token:
+        value = {"RBRACE": "}", "LBRACE": "{", "RPAR": ")", "LPAR": "(", "COMMA": ",", "EQUAL": "="}.get(type_, "")
+        pos = at.start_pos or 0
+        return Token(type_, value, pos, at.line, at.column, at.line, at.column, pos)
+
+    def _report(self, diag: Diagnostic) -> None:
+        window = 1 if self.last_score >= _LOOKAHEAD else _QUIET_AFTER_ERROR
+        quiet = self.count - self.last_error <= window
+        self.last_error = self.count
+        if not quiet and len(self.diags) < _MAX_SYNTAX_ERRORS:
+            self.diags.append(diag)
+
+    @staticmethod
+    def _fork(ip: InteractiveParser) -> InteractiveParser:
+        """A copy of ``ip`` that can be fed without touching ``ip``'s trees.
+
+        lark's LALR tree builder extends the children list of a left-recursive
+        repetition in place, so each tree on the value stack gets its own list.
+        """
+        trial = ip.copy(deepcopy_values=False)
+        stack = trial.parser_state.value_stack
+        stack[:] = [Tree(v.data, list(v.children), v.meta) if isinstance(v, Tree) else v for v in stack]
+        return trial
+
+    def _score(self, ip: InteractiveParser, feed: list[Token]) -> int:
+        trial = self._fork(ip)
+        try:
+            for token in feed:
+                trial.feed_token(token)
+        except UnexpectedInput:
+            return -1
+        passed = 0
+        try:
+            for _ in trial.iter_parse():
+                if passed >= _LOOKAHEAD:
+                    return passed
+                passed += 1
+            trial.feed_token(self.eof)
+            return _LOOKAHEAD
+        except UnexpectedInput:
+            return passed - 1
+
+    def _terminals(self, ip: InteractiveParser) -> list[str]:
+        terminals = [t for t in ip.choices() if t.isupper() and t != "$END"]
+        return sorted(terminals, key=lambda t: syntax.REPAIR_ORDER.get(t, 99))
+
+    def _candidates(self, ip: InteractiveParser, token: Token) -> list[list[Token]]:
+        """Repairs to try, in order of preference: insert one, delete, replace, insert two."""
+        terminals = self._terminals(ip)
+        inserts = [[self._token(t, token), token] for t in terminals]
+        replaces = [[self._token(t, token)] for t in terminals]
+        pairs: list[list[Token]] = []
+        for first in terminals:
+            after = self._fork(ip)
+            try:
+                after.feed_token(self._token(first, token))
+            except UnexpectedInput:
+                continue
+            pairs += [[self._token(first, token), self._token(t, token), token] for t in self._terminals(after)]
+        return [*inserts, [], *replaces, *pairs]
+
+    def _recover_token(self, ip: InteractiveParser, error: UnexpectedToken) -> None:
+        token = error.token
+        if token.start_pos != self.last_yielded:
+            self.count += 1
+        self.repairs.append(token.start_pos or 0)
+        if token.start_pos in self.stray:
+            self.count -= 1
+            return
+        self._report(syntax.describe_error(self, ip, token, error.expected))
+        best, best_score = [], -1
+        for feed in self._candidates(ip, token):
+            score = self._score(ip, feed)
+            if score > best_score:
+                best, best_score = feed, score
+        self.last_score = best_score
+        for t in best:
+            ip.feed_token(t)
+
+    def _recover_eof(self, ip: InteractiveParser, error: UnexpectedToken) -> Any:
+        self._report(syntax.describe_error(self, ip, self.eof, error.expected))
+        self.repairs.append(len(self.source))
+        for _ in range(100_000):
+            probe = self._fork(ip)
+            try:
+                return probe.feed_token(self.eof)
+            except UnexpectedInput:
+                pass
+            for t in sorted(ip.choices(), key=lambda t: syntax.EOF_ORDER.get(t, 99)):
+                if not t.isupper() or t == "$END":
+                    continue
+                try:
+                    self._fork(ip).feed_token(self._token(t, self.eof))
+                except UnexpectedInput:
+                    continue
+                ip.feed_token(self._token(t, self.eof))
+                break
+            else:
+                break
+        return None
+
+    def _recover_chars(self, ip: InteractiveParser, error: UnexpectedCharacters) -> None:
+        pos = error.pos_in_stream
+        last = self.diags[-1] if self.diags else None
+        if last is not None and last.code == "E001" and last.span.end == pos and last.message.startswith("unexpected character"):
+            self.diags[-1] = syntax.bad_characters(self, last.span.start, pos + 1)
+        else:
+            self._report(syntax.bad_characters(self, pos, pos + 1))
+            self.last_score = _LOOKAHEAD
+        self.repairs.append(pos)
+        ip.lexer_thread.state.line_ctr.feed(self.source[pos])
+
+    def run(self) -> Any:
+        ip = get_parser().parse_interactive(self.source)
+        while True:
+            try:
+                for token in ip.iter_parse():
+                    self.count += 1
+                    self.last_yielded = token.start_pos
+                    self.history = [*self.history[-3:], token]
+                return ip.feed_token(self.eof)
+            except UnexpectedToken as error:
+                if error.token.type == "$END":
+                    return self._recover_eof(ip, error) or self._salvage(ip)
+                self._recover_token(ip, error)
+            except UnexpectedCharacters as error:
+                self._recover_chars(ip, error)
+
+    def _salvage(self, ip: InteractiveParser) -> Tree[Token]:
+        items: list[Any] = []
+        queue = list(ip.parser_state.value_stack)
+        while queue:
+            item = queue.pop(0)
+            if isinstance(item, Tree) and item.data in ("scene", "task", "define"):
+                items.append(item)
+            elif isinstance(item, Tree) and str(item.data).startswith("__"):
+                queue[:0] = item.children
+        return Tree("start", items)
+
+
+def parse_source(source: str, path: Path | str = "<string>") -> ParseResult:
+    """Parse ``source``; never raises for bad input (the diagnostics say what is wrong)."""
+    path = Path(path)
+    shown = str(path)
+    index = LineIndex(source)
+    braces: BraceScan = scan_braces(source, shown, index)
+    recovering = _Recovering(source, shown, index, braces.stray)
+    tree = recovering.run()
+    items = _ToAst().transform(tree) if tree is not None else []
+    errors = [d for d in recovering.diags if not _explained(d, braces, len(source))]
+    diags = sort_diagnostics([*braces.diagnostics, *errors])
+    return ParseResult(_program(items, source, path), diags, tuple(recovering.repairs))
+
+
+def _explained(d: Diagnostic, braces: BraceScan, end: int) -> bool:
+    """Whether a syntax error only restates a brace diagnostic."""
+    if braces.unclosed and d.span.start == end:
+        return True
+    return d.span.start in braces.stray
+
+
+def parse(source: str, path: Path | str = "<string>") -> a.Program:
+    """Parse ``source``, raising :class:`InputError` (with the diagnostics) on any syntax error."""
+    result = parse_source(source, path)
+    errors = [d for d in result.diagnostics if d.severity == "error"]
+    if errors or result.program is None:
+        first = errors[0] if errors else None
+        where = f"{first.path}:{first.span.line}:{first.span.column}: " if first else ""
+        raise InputError(f"{where}{first.message if first else 'cannot parse'}", diagnostics=errors)
+    return result.program
+

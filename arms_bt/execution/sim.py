@@ -1,0 +1,100 @@
+"""The MuJoCo simulation that stands for the real world (W_est is read from it)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from arms_bt.scene.model import GRIP_OPEN, SceneModel
+from arms_bt.world.pose import Mat4, rot_z
+
+SETTLE_TIME = 0.4  # [s] the seeded scene settles this long before anything is estimated
+
+
+class Simulation:
+    """MjData of a scene, seeded placements, stepping with the arms under position control."""
+
+    def __init__(self, scene: SceneModel, seed: int) -> None:
+        self.scene = scene
+        self.model = scene.model
+        self.data = mujoco.MjData(self.model)
+        self.seed = seed
+        self.steps = 0
+        self._place_seeded(np.random.default_rng(seed))
+        for arm in scene.arms.values():
+            self.data.qpos[arm.qpos_adr] = scene.home
+            self.data.ctrl[arm.ctrl_adr] = scene.home
+            self.data.qpos[arm.finger_qpos_adr] = GRIP_OPEN
+            self.data.ctrl[arm.grip_ctrl] = GRIP_OPEN
+        mujoco.mj_forward(self.model, self.data)
+        self.run(SETTLE_TIME)
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def _place_seeded(self, rng: np.random.Generator) -> None:
+        for name, r in self.scene.declaration.seed_ranges.items():
+            obj = self.scene.objects[name]
+            if obj.qpos_adr is None:
+                continue
+            a = obj.qpos_adr
+            x, y = rng.uniform(*r.x), rng.uniform(*r.y)
+            yaw = rng.uniform(*r.yaw)
+            self.data.qpos[a : a + 2] = x, y
+            q = np.empty(4)
+            mujoco.mju_axisAngle2Quat(q, np.array([0.0, 0.0, 1.0]), yaw)
+            self.data.qpos[a + 3 : a + 7] = q
+
+    def step(self, n: int = 1) -> None:
+        mujoco.mj_step(self.model, self.data, nstep=n)
+        self.steps += n
+
+    def run(self, seconds: float) -> None:
+        self.step(max(1, int(round(seconds / self.model.opt.timestep))))
+
+    def hold(self) -> None:
+        """Command every arm to stay where it is (used when interrupted)."""
+        for arm in self.scene.arms.values():
+            self.data.ctrl[arm.ctrl_adr] = self.data.qpos[arm.qpos_adr]
+
+    def object_pose(self, name: str) -> Mat4:
+        b = self.scene.objects[name].body_id
+        T = np.eye(4)
+        T[:3, :3] = self.data.xmat[b].reshape(3, 3)
+        T[:3, 3] = self.data.xpos[b]
+        return T
+
+    def site_pose(self, arm: str) -> Mat4:
+        s = self.scene.arms[arm].site_id
+        T = np.eye(4)
+        T[:3, :3] = self.data.site_xmat[s].reshape(3, 3)
+        T[:3, 3] = self.data.site_xpos[s]
+        return T
+
+    def touching(self, geoms_a: frozenset[int], geoms_b: frozenset[int]) -> set[int]:
+        """Geoms of ``geoms_a`` in contact with any geom of ``geoms_b``."""
+        found = set()
+        for i in range(self.data.ncon):
+            c = self.data.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if g1 in geoms_a and g2 in geoms_b:
+                found.add(g1)
+            elif g2 in geoms_a and g1 in geoms_b:
+                found.add(g2)
+        return found
+
+    def object_speed(self, name: str) -> float:
+        """Linear speed [m/s] of a movable object."""
+        obj = self.scene.objects[name]
+        if obj.dof_adr is None:
+            return 0.0
+        return float(np.linalg.norm(self.data.qvel[obj.dof_adr : obj.dof_adr + 3]))
+
+
+def yaw_pose(x: float, y: float, z: float, yaw: float) -> NDArray[np.float64]:
+    T = np.eye(4)
+    T[:3, :3] = rot_z(yaw)
+    T[:3, 3] = (x, y, z)
+    return T

@@ -1,0 +1,50 @@
+"""What planning needs, loaded once per scene: IK and planners per arm, seeded generators."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from arms_bt.kinematics.ik import ArmIK
+from arms_bt.planning.collision import ArmCollisionChecker, Held
+from arms_bt.planning.joint_planner import JointPlanner, seed_planning
+from arms_bt.scene.model import SceneModel
+from arms_bt.world.pose import Mat4
+from arms_bt.world.state import WorldState
+
+
+class PlanningContext:
+    def __init__(self, scene: SceneModel, seed: int) -> None:
+        self.scene = scene
+        seed_planning(seed)
+        self.ik = {a: ArmIK(scene, a) for a in scene.arms}
+        self.planner = {a: JointPlanner(info.lower, info.upper) for a, info in scene.arms.items()}
+        self.rng = np.random.default_rng([seed, 17])
+
+    def qpos(self, world: WorldState) -> NDArray[np.float64]:
+        """A full qpos (7 + fingers per arm, free objects) for kinematics of a world."""
+        scene = self.scene
+        q = scene.model.qpos0.copy()
+        for a, info in scene.arms.items():
+            q[info.qpos_adr] = world.arms[a]
+            q[info.finger_qpos_adr] = world.grippers[a]
+        for name, info in scene.objects.items():
+            if info.qpos_adr is not None:
+                T = world.objects[name]
+                q[info.qpos_adr : info.qpos_adr + 3] = T[:3, 3]
+                quat = np.empty(4)
+                mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T[:3, :3]).reshape(9))
+                q[info.qpos_adr + 3 : info.qpos_adr + 7] = quat
+        return q
+
+    def checker(
+        self, world: WorldState, arm: str, ignore: frozenset[str] = frozenset(), margin: float | None = None
+    ) -> ArmCollisionChecker:
+        grasp = world.grasp_of(arm)
+        held = Held(grasp.object, grasp.T_site_object) if grasp else None
+        kwargs = {} if margin is None else {"margin": margin}
+        return ArmCollisionChecker(self.scene, arm, self.qpos(world), held=held, ignore_objects=ignore, **kwargs)
+
+    def site_pose(self, world: WorldState, arm: str, q: NDArray[np.float64]) -> Mat4:
+        return self.ik[arm].fk(q, self.qpos(world))

@@ -1,0 +1,137 @@
+"""Execution: tick the compiled tree in MuJoCo, following the verified plan.
+
+Before each beh the estimator gives W_est; when it drifted from the W_model
+that verification predicted there by more than the node's tolerance (or the
+grasp state differs, or the beh is retried after a failure), the beh is
+re-verified from W_est with a fresh manipulation set and plan.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+import py_trees
+from py_trees.common import Status
+
+from arms_bt.executive.atomic import CONTROL_DT
+from arms_bt.executive.context import PlanningContext
+from arms_bt.executive.plan import BehStep, Failure, Plan
+from arms_bt.executive.tree import BehSeq
+from arms_bt.executive.verify import Verifier
+from arms_bt.executive.worlds import PhysicalWorld
+from arms_bt.manipulation.behaviours import REGISTRY
+from arms_bt.planning.timing import time_path
+from arms_bt.world.state import drift
+
+START_TOL = 0.05  # [rad] an arm this far from a path's start gets a fresh plan
+
+
+@dataclass
+class Event:
+    time: float  # [s] simulation time
+    node: str
+    message: str
+
+
+@dataclass
+class Executor:
+    ctx: PlanningContext
+    plan: Plan
+    world: PhysicalWorld
+    steps: dict[str, BehStep] = field(default_factory=dict)
+    events: list[Event] = field(default_factory=list)
+    failure: Failure | None = None
+    attempted: set[str] = field(default_factory=set)
+
+    def __post_init__(self) -> None:
+        self.steps = dict(self.plan.steps)
+
+    def log(self, node: str, message: str) -> None:
+        self.events.append(Event(self.world.sim.time, node, message))
+
+    def estimate(self):  # noqa: ANN201 - a WorldState
+        return self.world.estimate()
+
+    def prepare(self, beh: BehSeq) -> tuple[bool, str]:
+        """ESTIMATE WORLD STATE of a beh: re-plan it if W_est drifted from the prediction."""
+        w_est = self.world.estimate()
+        step = self.steps.get(beh.node_id)
+        why = None
+        if step is None:
+            why = "not verified on this route"
+        elif beh.node_id in self.attempted:
+            why = "retry after a failure"
+        else:
+            d = drift(step.before, w_est, beh.objects)
+            if d.exceeds(beh.options.tolerance):
+                why = f"W_est drifted {d.position * 1000:.1f} mm from W_model" if not d.grasps_differ else "grasp state differs"
+        self.attempted.add(beh.node_id)
+        if why is None:
+            return True, "W_est within tolerance"
+        self.log(beh.node_id, f"re-planning: {why}")
+        verifier = Verifier(self.ctx)
+        found = next(verifier.beh_steps(beh, w_est), None)
+        if found is None:
+            self.failure = verifier.failures.get(beh.node_id)
+            return False, f"re-planning failed: {self.failure.reason if self.failure else 'no plan'}"
+        self.steps[beh.node_id] = found[0]
+        return True, f"re-planned: {why}"
+
+    def step(self, beh: BehSeq) -> BehStep:
+        return self.steps[beh.node_id]
+
+    def move_along_plan(self, beh: BehSeq) -> Iterator[None]:
+        step = self.steps[beh.node_id]
+        q_now = self.world.sim.data.qpos[self.ctx.scene.arms[step.arm].qpos_adr].copy()
+        traj = step.path
+        if np.max(np.abs(q_now - traj.q[0])) > 1e-4:
+            traj = time_path(np.vstack([q_now, step.waypoints[1:]]), CONTROL_DT)
+        return self.world.move_arm(step.arm, traj)
+
+    def behave(self, beh: BehSeq) -> Iterator[None]:
+        step = self.steps[beh.node_id]
+        return self.world.behave(step.behaviour, step.objects, step.member)
+
+    def check_end_conditions(self, beh: BehSeq) -> tuple[bool, str]:
+        step = self.steps[beh.node_id]
+        w = self.world.estimate()
+        obj = step.objects[0]
+        holder = w.holder_of(obj)
+        if REGISTRY[step.behaviour].kind == "grasp":
+            ok = holder == step.arm
+            message = f"{step.arm} hand holds {obj}" if ok else f"{step.arm} hand does not hold {obj} after {step.behaviour}"
+        else:
+            ok = holder is None
+            message = f"{obj} released" if ok else f"{obj} still held by the {holder} hand"
+        if not ok:
+            self.failure = Failure(beh.node_id, message, {})
+        self.log(beh.node_id, message)
+        return ok, message
+
+    def hold(self) -> None:
+        self.world.sim.hold()
+
+
+def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_ticks: int = 100_000) -> Status:
+    """Tick until the root finishes; status changes go to the executor's event log."""
+    tree = py_trees.trees.BehaviourTree(root)
+    tree.setup(executor=executor)
+    last: dict[str, Status] = {}
+
+    def record(t: py_trees.trees.BehaviourTree) -> None:
+        for node in t.root.iterate():
+            node_id = getattr(node, "node_id", None) or f"{getattr(node.parent, 'node_id', '?')}/{node.name}"
+            if last.get(node_id) != node.status:
+                last[node_id] = node.status
+                if node.status != Status.INVALID:
+                    executor.log(node_id, f"{node.status.value}" + (f": {node.feedback_message}" if node.feedback_message else ""))
+
+    for _ in range(max_ticks):
+        tree.tick(post_tick_handler=record)
+        if root.status in (Status.SUCCESS, Status.FAILURE):
+            break
+    return root.status
+
+

@@ -1,0 +1,124 @@
+"""Compile a task (after define expansion) into a plain py_trees tree.
+
+Task bodies, ``seq``, routes and define calls become Sequences; ``choose``
+a Selector whose children keep the written order (the re-grasp routes);
+``linked`` a LinkedSeq, the Sequence that verification searches jointly;
+``beh`` the EXECUTE BEH SEQ subtree of atomic-task leaves (wrapped in a Retry
+decorator when ``retry`` > 0). Every node gets a readable, unique ``node_id``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import py_trees
+
+from arms_bt.dsl import ast as a
+from arms_bt.executive import leaves
+from arms_bt.executive.plan import NodeOptions
+
+
+class TaskRoot(py_trees.composites.Sequence):
+    """A task's body: an implicit seq."""
+
+
+class SeqNode(py_trees.composites.Sequence):
+    """``seq``, a route, or a define call: members searched one after another (commitment)."""
+
+
+class LinkedSeq(py_trees.composites.Sequence):
+    """EXECUTE LINKED SEQ: members' choices searched jointly with backtracking."""
+
+
+class ChooseNode(py_trees.composites.Selector):
+    """Alternatives in order of preference."""
+
+
+class BehSeq(py_trees.composites.Sequence):
+    """EXECUTE BEH SEQ(behaviour, primary[, secondary]) [arm ARM]."""
+
+    def __init__(self, name: str, behaviour: str, objects: tuple[str, ...], arm: str | None, options: NodeOptions) -> None:
+        self.behaviour, self.objects, self.arm, self.options = behaviour, objects, arm, options
+        super().__init__(name, memory=True, children=[
+            leaves.EstimateWorldState("ESTIMATE WORLD STATE"),
+            leaves.GenerateManipulationSet("GENERATE MANIPULATION SET"),
+            leaves.PlanArmToPose("PLAN ARM TO POSE"),
+            leaves.MoveArmUsingPlan("MOVE ARM USING PLAN"),
+            leaves.MoveForBehavior("MOVE FOR BEHAVIOR"),
+        ])
+
+
+def apply_options(base: NodeOptions, options: tuple[a.Option, ...]) -> NodeOptions:
+    out = base
+    extra = dict(base.extra)
+    for o in options:
+        key, value = o.key.text, o.normalized
+        if key == "max_candidates":
+            out = replace(out, max_candidates=int(value))
+        elif key == "timeout":
+            out = replace(out, timeout=float(value))
+        elif key == "retry":
+            out = replace(out, retry=int(value))
+        elif key == "tolerance":
+            out = replace(out, tolerance=float(value))
+        else:
+            extra[key] = value
+    return replace(out, extra=tuple(sorted(extra.items())))
+
+
+def compile_task(task: a.Task) -> TaskRoot:
+    """The py_trees tree of an expanded task (no Call nodes left)."""
+    root = TaskRoot(task.name.text, memory=True)
+    root.node_id = task.name.text
+    # Iterative over an explicit stack: the checker bounds depth, but deep trees must not recurse.
+    stack: list[tuple[py_trees.composites.Composite, tuple[a.Stmt, ...], NodeOptions]] = [(root, task.body, NodeOptions())]
+    while stack:
+        parent, body, opts = stack.pop()
+        for stmt in body:
+            node, inner, inner_opts = _node(stmt, opts)
+            target = node.decorated if isinstance(node, py_trees.decorators.Decorator) else node
+            target.node_id = _unique_id(parent, target.name)
+            if node is not target:
+                node.node_id = f"{target.node_id} [{node.name.split()[0]}]"
+            parent.add_child(node)
+            if inner:
+                stack.append((target, inner, inner_opts))
+    return root
+
+
+def _unique_id(parent: py_trees.behaviour.Behaviour, name: str) -> str:
+    siblings = [c for c in parent.children]
+    same = [c for c in siblings if getattr(c, "node_id", None) and _label(c) == name]
+    suffix = f"#{len(same) + 1}" if same else ""
+    return f"{parent.node_id}/{name}{suffix}"
+
+
+def _label(node: py_trees.behaviour.Behaviour) -> str:
+    target = node.decorated if isinstance(node, py_trees.decorators.Decorator) else node
+    return target.name
+
+
+def _node(stmt: a.Stmt, opts: NodeOptions) -> tuple[py_trees.behaviour.Behaviour, tuple[a.Stmt, ...], NodeOptions]:
+    if isinstance(stmt, a.Estimate):
+        return leaves.EstimateWorldState("estimate"), (), opts
+    if isinstance(stmt, a.Beh):
+        o = apply_options(opts, stmt.options)
+        objects = tuple(n.text for n in stmt.objects)
+        arm = stmt.arm.text if stmt.arm else None
+        name = f"{stmt.behaviour.text}({', '.join(objects)})" + (f" arm {arm}" if arm else "")
+        beh = BehSeq(name, stmt.behaviour.text, objects, arm, o)
+        if o.retry > 0:
+            return py_trees.decorators.Retry(f"retry {name}", beh, num_failures=o.retry + 1), (), o
+        return beh, (), o
+    o = apply_options(opts, stmt.options)
+    if isinstance(stmt, a.Seq):
+        return SeqNode("seq", memory=True), stmt.body, o
+    if isinstance(stmt, a.Linked):
+        return LinkedSeq("linked", memory=True), stmt.body, o
+    if isinstance(stmt, a.Choose):
+        return ChooseNode("choose", memory=True), stmt.alternatives, o
+    if isinstance(stmt, a.Route):
+        return SeqNode(f"route {stmt.name.text}", memory=True), stmt.body, o
+    if isinstance(stmt, a.Expanded):
+        return SeqNode(stmt.label, memory=True), stmt.body, o
+    raise TypeError(f"cannot compile {type(stmt).__name__}: expand defines first")

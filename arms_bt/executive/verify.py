@@ -1,0 +1,124 @@
+"""Kinematic verification: a depth-first search of the compiled tree on W_model.
+
+Preferred children first; each node is simulated on its parent's output;
+on failure the search backtracks to the nearest parent with an unexplored
+child or an unfinished iteration. A ``seq`` (and a task body, route or call)
+commits to the first solution of each member; a ``linked`` group re-enters
+earlier members for their next choice; a ``choose`` tries its alternatives in
+order. The search runs over the tree's structure, outside ticking, and
+records its choices in a Plan that execution then follows.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from collections.abc import Iterator
+
+import numpy as np
+import py_trees
+
+from arms_bt.executive.atomic import generate_manipulation_set, plan_arm_to_pose
+from arms_bt.executive.context import PlanningContext
+from arms_bt.executive.plan import EMPTY_SET, NO_PATH, BehStep, Failure, Plan
+from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq
+from arms_bt.executive.worlds import ModelWorld
+from arms_bt.manipulation.behaviours import REGISTRY
+from arms_bt.world.state import WorldState
+
+Solution = tuple[WorldState, tuple[BehStep, ...], tuple[tuple[str, str], ...]]
+
+
+def unwrap(node: py_trees.behaviour.Behaviour) -> py_trees.behaviour.Behaviour:
+    return node.decorated if isinstance(node, py_trees.decorators.Decorator) else node
+
+
+class Verifier:
+    def __init__(self, ctx: PlanningContext) -> None:
+        self.ctx = ctx
+        self.failures: dict[str, Failure] = {}
+
+    def verify(self, root: py_trees.behaviour.Behaviour, world: WorldState) -> Plan:
+        plan = Plan()
+        solution = next(self._solve(root, world), None)
+        plan.failures = list(self.failures.values())
+        if solution is not None:
+            final, steps, routes = solution
+            plan.steps = {s.node: s for s in steps}
+            plan.routes = dict(routes)
+            plan.final = final
+        return plan
+
+    def _solve(self, node: py_trees.behaviour.Behaviour, world: WorldState) -> Iterator[Solution]:
+        node = unwrap(node)
+        if isinstance(node, BehSeq):
+            yield from self._beh(node, world)
+        elif isinstance(node, ChooseNode):
+            for child in node.children:
+                for w, steps, routes in self._solve(child, world):
+                    yield w, steps, ((node.node_id, unwrap(child).name),) + routes
+        elif isinstance(node, LinkedSeq):
+            yield from self._linked(node.children, 0, world)
+        elif isinstance(node, py_trees.composites.Sequence):
+            steps: tuple[BehStep, ...] = ()
+            routes: tuple[tuple[str, str], ...] = ()
+            for child in node.children:
+                first = next(self._solve(child, world), None)
+                if first is None:
+                    return
+                world, more_steps, more_routes = first
+                steps, routes = steps + more_steps, routes + more_routes
+            yield world, steps, routes
+        else:  # ESTIMATE WORLD STATE: W_model is observed perfectly
+            yield world, (), ()
+
+    def _linked(self, children: list, i: int, world: WorldState) -> Iterator[Solution]:
+        if i == len(children):
+            yield world, (), ()
+            return
+        for w, steps, routes in self._solve(children[i], world):
+            for w2, steps2, routes2 in self._linked(children, i + 1, w):
+                yield w2, steps + steps2, routes + routes2
+
+    def arms_for(self, beh: BehSeq, world: WorldState) -> list[str]:
+        holder = world.holder_of(beh.objects[0])
+        if holder is not None:
+            return [holder]
+        if beh.arm is not None:
+            return [beh.arm]
+        allowed = REGISTRY[beh.behaviour].arms or tuple(self.ctx.scene.arms)
+        target = world.objects[beh.objects[0]][:3, 3]
+        return sorted(allowed, key=lambda a: float(np.linalg.norm(self.ctx.scene.arm_base(a) - target)))
+
+    def beh_steps(self, beh: BehSeq, world: WorldState) -> Iterator[tuple[BehStep, WorldState]]:
+        """EXECUTE BEH SEQ on W_model: every (member, path) that works, in rank order."""
+        counts: Counter[str] = Counter()
+        opts = beh.options
+        for arm in self.arms_for(beh, world):
+            t0 = time.perf_counter()
+            result = generate_manipulation_set(self.ctx, world, beh.behaviour, beh.objects, arm, opts.max_candidates)
+            counts.update(result.counts)
+            for member in result.members:
+                planned = plan_arm_to_pose(self.ctx, world, member, timeout=opts.timeout)
+                if planned.trajectory is None or planned.waypoints is None:
+                    counts[planned.reason if planned.reason == NO_PATH else "in collision"] += 1
+                    continue
+                model = ModelWorld(self.ctx, world)
+                for _ in model.move_arm(arm, planned.trajectory):
+                    pass
+                for _ in model.behave(beh.behaviour, beh.objects, member):
+                    pass
+                step = BehStep(beh.node_id, beh.behaviour, beh.objects, member, planned.waypoints,
+                               planned.trajectory, time.perf_counter() - t0, world, model.world)
+                yield step, model.world
+                t0 = time.perf_counter()
+        total = sum(counts.values())
+        if counts.get(NO_PATH):
+            reason = f"no collision-free path within the timeout for {counts[NO_PATH]} of {total} candidates"
+        else:
+            reason = f"{EMPTY_SET}: all {total} candidates rejected"
+        self.failures[beh.node_id] = Failure(beh.node_id, reason, dict(sorted(counts.items())))
+
+    def _beh(self, beh: BehSeq, world: WorldState) -> Iterator[Solution]:
+        for step, after in self.beh_steps(beh, world):
+            yield after, (step,), ()

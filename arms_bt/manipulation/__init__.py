@@ -1,0 +1,1 @@
+"""Manipulation sets and the behaviour library."""

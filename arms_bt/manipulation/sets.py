@@ -1,0 +1,67 @@
+"""Manipulation-set data: the candidate hand poses of a behaviour on an object.
+
+Files live in ``models/manipulation/OBJECT/BEHAVIOUR.json`` and are written by
+``tools/gen_manipulation_sets.py`` from the objects' geometry. A grasp file
+holds ``T_object_site`` candidates; a place file holds, per supporting
+surface, ``T_surface_object`` candidates (the object's pose on that surface).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from arms_bt.errors import InputError
+from arms_bt.resources import manipulation_dir
+from arms_bt.world.pose import Mat4
+
+
+@dataclass(frozen=True)
+class Candidate:
+    id: str
+    rank: int  # offline preference, 0 best
+    T: Mat4  # T_object_site (grasps) or T_surface_object (places)
+    approach: float  # [m] pre-pose distance along the site's -z (grasp) or world +z (place)
+    lift: float  # [m] world +z motion after closing (grasp) or retreat after opening (place)
+
+
+@dataclass(frozen=True)
+class ManipulationSet:
+    object: str
+    behaviour: str
+    surface: str | None
+    candidates: tuple[Candidate, ...]
+
+
+def _candidate(raw: dict) -> Candidate:
+    return Candidate(str(raw["id"]), int(raw["rank"]), np.array(raw["T"], dtype=float), float(raw["approach"]), float(raw["lift"]))
+
+
+@lru_cache(maxsize=64)
+def _read(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: cannot read manipulation set: {exc}") from None
+
+
+def load_set(obj: str, behaviour: str, surface: str | None = None, root: Path | None = None) -> ManipulationSet:
+    """The offline set for (object, behaviour[, surface]); raises InputError if none was generated."""
+    path = (root or manipulation_dir()) / obj / f"{behaviour}.json"
+    if not path.is_file():
+        raise InputError(f"no manipulation set for {behaviour}({obj}): {path} is missing (run tools/gen_manipulation_sets.py)")
+    data = _read(path)
+    if surface is None:
+        raw = data["candidates"]
+    else:
+        surfaces = data.get("surfaces", {})
+        if surface not in surfaces:
+            raise InputError(
+                f"no manipulation set for {behaviour}({obj}, {surface}): {path} knows the surfaces {', '.join(sorted(surfaces))}"
+            )
+        raw = surfaces[surface]
+    return ManipulationSet(obj, behaviour, surface, tuple(_candidate(c) for c in raw))

@@ -1,0 +1,104 @@
+"""Joint-space planning of one arm with OMPL's RRTConnect.
+
+Planning is bounded by work first (a cap on validity checks, so that the same
+query gives the same answer on any machine) and by wall time only as an outer
+guard, as the task language's determinism rule asks. OMPL's random generator
+is seeded once per process (``seed_planning``); the same sequence of queries
+then gives the same paths.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+DEFAULT_MAX_CHECKS = 40_000
+DEFAULT_TIMEOUT = 2.0  # [s] outer wall-clock guard
+RESOLUTION = 0.02  # [rad] validity-check spacing along a motion
+
+_seeded: list[int] = []
+
+
+def seed_planning(seed: int) -> None:
+    """Seed OMPL once per process; later calls with another seed are ignored by OMPL."""
+    ou.setLogLevel(ou.LogLevel.LOG_ERROR)
+    if not _seeded:
+        ou.RNG.setSeed(int(seed) + 1)  # OMPL reserves 0 for "not seeded"
+        _seeded.append(seed)
+
+
+@dataclass(frozen=True)
+class PathResult:
+    solved: bool
+    path: NDArray[np.float64]  # waypoints, shape (N, 7); empty when not solved
+    planning_time: float  # [s]
+    checks: int
+    reason: str  # "" when solved, else why not
+
+
+class JointPlanner:
+    """RRTConnect in the box of an arm's joint limits with a given validity check."""
+
+    def __init__(self, lower: NDArray[np.float64], upper: NDArray[np.float64]) -> None:
+        self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
+        self.dim = len(self.lower)
+
+    def plan(
+        self,
+        valid: Callable[[NDArray[np.float64]], bool],
+        q_start: NDArray[np.float64],
+        q_goal: NDArray[np.float64],
+        max_checks: int = DEFAULT_MAX_CHECKS,
+        timeout: float = DEFAULT_TIMEOUT,
+        simplify: bool = True,
+    ) -> PathResult:
+        t0 = time.perf_counter()
+        counter = [0]
+        buf = np.empty(self.dim)
+
+        def check(state: ob.State) -> bool:
+            counter[0] += 1
+            for i in range(self.dim):
+                buf[i] = state[i]
+            return bool(valid(buf))
+
+        if not valid(np.asarray(q_start, float)):
+            return PathResult(False, np.empty((0, self.dim)), time.perf_counter() - t0, 1, "start in collision")
+        if not valid(np.asarray(q_goal, float)):
+            return PathResult(False, np.empty((0, self.dim)), time.perf_counter() - t0, 2, "goal in collision")
+        space = ob.RealVectorStateSpace(self.dim)
+        bounds = ob.RealVectorBounds(self.dim)
+        for i in range(self.dim):
+            bounds.setLow(i, float(self.lower[i]))
+            bounds.setHigh(i, float(self.upper[i]))
+        space.setBounds(bounds)
+        ss = og.SimpleSetup(space)
+        ss.setStateValidityChecker(check)
+        si = ss.getSpaceInformation()
+        si.setStateValidityCheckingResolution(RESOLUTION / space.getMaximumExtent())
+        ss.setPlanner(og.RRTConnect(si))
+        start, goal = space.allocState(), space.allocState()
+        for i in range(self.dim):
+            start[i] = float(q_start[i])
+            goal[i] = float(q_goal[i])
+        ss.setStartAndGoalStates(start, goal)
+        deadline = t0 + timeout
+        ptc = ob.PlannerTerminationCondition(lambda: counter[0] >= max_checks or time.perf_counter() > deadline)
+        status = ss.solve(ptc)
+        if not ss.haveExactSolutionPath():
+            why = "no path within budget" if counter[0] >= max_checks or time.perf_counter() > deadline else f"no path ({status})"
+            return PathResult(False, np.empty((0, self.dim)), time.perf_counter() - t0, counter[0], why)
+        path = ss.getSolutionPath()
+        if simplify:
+            # Vertex reduction only: full simplification costs ten times the
+            # planning itself, and toppra smooths the timing afterwards anyway.
+            og.PathSimplifier(si).reduceVertices(path, 0, 0, 0.33)
+        waypoints = np.array([[s[i] for i in range(self.dim)] for s in path.getStates()])
+        return PathResult(True, waypoints, time.perf_counter() - t0, counter[0], "")

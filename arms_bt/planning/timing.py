@@ -1,0 +1,76 @@
+"""Time-optimal timing of joint paths with toppra under velocity and acceleration limits."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import toppra as ta
+import toppra.algorithm as algo
+import toppra.constraint as constraint
+from numpy.typing import NDArray
+
+from arms_bt.errors import ArmsBtError
+
+VELOCITY_LIMIT = 1.2  # [rad/s] every arm joint
+ACCELERATION_LIMIT = 2.5  # [rad/s^2]
+DENSIFY = 0.05  # [rad] waypoint spacing before the spline, so it hugs the checked polyline
+
+ta.setup_logging("WARNING")
+
+
+class TimingError(ArmsBtError):
+    """toppra found no feasible timing for a path."""
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Joint positions sampled on a uniform clock."""
+
+    dt: float  # [s]
+    q: NDArray[np.float64]  # shape (N, 7)
+
+    @property
+    def duration(self) -> float:
+        return self.dt * (len(self.q) - 1)
+
+
+def densify(path: NDArray[np.float64], step: float = DENSIFY) -> NDArray[np.float64]:
+    out = [path[0]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
+        out.extend(a + (b - a) * (i / n) for i in range(1, n + 1))
+    return np.array(out)
+
+
+def time_path(
+    path: NDArray[np.float64], dt: float, vmax: float = VELOCITY_LIMIT, amax: float = ACCELERATION_LIMIT
+) -> Trajectory:
+    """Time a waypoint path (N, 7) and sample it every dt seconds."""
+    path = np.asarray(path, dtype=float)
+    if len(path) < 2 or np.max(np.abs(path[-1] - path[0])) < 1e-9 and len(path) == 2:
+        return Trajectory(dt, path[:1].copy())
+    dense = densify(path)
+    seg = np.linalg.norm(np.diff(dense, axis=0), axis=1)
+    keep = np.concatenate([[True], seg > 1e-9])
+    dense = dense[keep]
+    if len(dense) < 2:
+        return Trajectory(dt, path[:1].copy())
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+    s /= s[-1]
+    spline = ta.SplineInterpolator(s, dense)
+    dof = dense.shape[1]
+    vlim = np.column_stack([-np.full(dof, vmax), np.full(dof, vmax)])
+    alim = np.column_stack([-np.full(dof, amax), np.full(dof, amax)])
+    inst = algo.TOPPRA(
+        [constraint.JointVelocityConstraint(vlim), constraint.JointAccelerationConstraint(alim)],
+        spline, parametrizer="ParametrizeConstAccel",
+    )
+    traj = inst.compute_trajectory()
+    if traj is None:
+        raise TimingError("toppra found no timing for the path")
+    n = max(2, int(np.ceil(traj.duration / dt)) + 1)
+    t = np.linspace(0.0, traj.duration, n)
+    q = traj(t)
+    q[0], q[-1] = dense[0], dense[-1]
+    return Trajectory(traj.duration / (n - 1), q)

@@ -1,0 +1,1 @@
+"""Scenes: MJCF loading, name lookups and the scene declaration."""

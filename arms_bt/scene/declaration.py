@@ -1,0 +1,183 @@
+"""What a scene declares about itself, read from its MJCF without loading physics.
+
+A scene file declares its arms, its objects (every named thing a task may
+mention, fixed ones included), its movable objects and the ranges in which
+``--seed`` places them, in MuJoCo custom elements::
+
+    <custom>
+      <text name="arms_bt:arms" data="left right"/>
+      <text name="arms_bt:objects" data="table tray block"/>
+      <text name="arms_bt:movable" data="block"/>
+      <numeric name="arms_bt:seed_range:block" data="xmin xmax ymin ymax yaw_min yaw_max"/>
+    </custom>
+
+The ``<custom>`` element may be in the scene file or in any file it
+``<include>``s; includes are followed recursively with plain ElementTree
+parsing, so checking a task file never imports MuJoCo.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+
+from arms_bt.errors import InputError
+
+__all__ = ["SeedRange", "SceneDeclaration", "find_scene", "load_declaration", "shipped_scenes_dir"]
+
+_PREFIX = "arms_bt:"
+
+
+@dataclass(frozen=True)
+class SeedRange:
+    """Where ``--seed`` may place a movable object: x, y [m] and yaw [rad], each (min, max)."""
+
+    x: tuple[float, float]
+    y: tuple[float, float]
+    yaw: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class SceneDeclaration:
+    """The names a scene offers to task files, and its seed ranges."""
+
+    name: str
+    path: Path
+    arms: tuple[str, ...]
+    objects: tuple[str, ...]
+    movable: tuple[str, ...]
+    seed_ranges: Mapping[str, SeedRange] = field(default_factory=lambda: MappingProxyType({}))
+
+
+def _iter_custom(path: Path, root_dir: Path, seen: set[Path]) -> Iterator[tuple[Path, ET.Element]]:
+    """Every ``<text>``/``<numeric>`` element under a ``<custom>`` of ``path`` and its includes."""
+    resolved = path.resolve()
+    if resolved in seen:
+        return
+    seen.add(resolved)
+    try:
+        tree = ET.parse(resolved)
+    except OSError as exc:
+        raise InputError(f"cannot read scene file {path}: {exc.strerror or exc}") from exc
+    except ET.ParseError as exc:
+        raise InputError(f"scene file {path} is not well-formed XML: {exc}") from exc
+    for element in tree.getroot().iter():
+        if element.tag == "include":
+            file = element.get("file")
+            if not file:
+                continue
+            candidates = [resolved.parent / file, root_dir / file]
+            target = next((c for c in candidates if c.is_file()), None)
+            if target is None:
+                raise InputError(f"scene file {path} includes {file!r}, which does not exist")
+            yield from _iter_custom(target, root_dir, seen)
+        elif element.tag == "custom":
+            for child in element:
+                if child.tag in ("text", "numeric") and child.get("name", "").startswith(_PREFIX):
+                    yield resolved, child
+
+
+def _names(value: str) -> tuple[str, ...]:
+    return tuple(dict.fromkeys(value.split()))
+
+
+def _seed_range(path: Path, obj: str, data: str) -> SeedRange:
+    try:
+        values = [float(v) for v in data.split()]
+    except ValueError:
+        values = []
+    if len(values) != 6:
+        raise InputError(
+            f"scene file {path}: arms_bt:seed_range:{obj} must hold six numbers "
+            f"(xmin xmax ymin ymax yaw_min yaw_max), got {data!r}"
+        )
+    x, y, yaw = (values[0], values[1]), (values[2], values[3]), (values[4], values[5])
+    for label, (low, high) in (("x", x), ("y", y), ("yaw", yaw)):
+        if low > high:
+            raise InputError(f"scene file {path}: arms_bt:seed_range:{obj} has {label} min > max")
+    return SeedRange(x, y, yaw)
+
+
+def load_declaration(path: Path) -> SceneDeclaration:
+    """Read the ``arms_bt:`` declaration of the scene file at ``path``.
+
+    Raises :class:`InputError` when the file (or an included one) cannot be
+    read, is not XML, or declares no arms or objects.
+    """
+    path = Path(path)
+    texts: dict[str, str] = {}
+    numerics: dict[str, str] = {}
+    for _, element in _iter_custom(path, path.resolve().parent, set()):
+        key = element.get("name", "")[len(_PREFIX):]
+        target = texts if element.tag == "text" else numerics
+        target[key] = element.get("data", "")
+    missing = [k for k in ("arms", "objects") if not _names(texts.get(k, ""))]
+    if missing:
+        wanted = " and ".join(f'<text name="arms_bt:{k}" data="..."/>' for k in missing)
+        raise InputError(f"scene file {path} declares no {' and no '.join(missing)}: add {wanted} to its <custom>")
+    arms, objects = _names(texts["arms"]), _names(texts["objects"])
+    movable = _names(texts.get("movable", ""))
+    clash = sorted(set(arms) & set(objects))
+    if clash:
+        raise InputError(f"scene file {path}: {', '.join(clash)} declared both as arm and as object")
+    stray = [m for m in movable if m not in objects]
+    if stray:
+        raise InputError(f"scene file {path}: movable {', '.join(stray)} not among its objects")
+    ranges: dict[str, SeedRange] = {}
+    for key, data in numerics.items():
+        if not key.startswith("seed_range:"):
+            continue
+        obj = key[len("seed_range:"):]
+        if obj not in movable:
+            raise InputError(f"scene file {path}: arms_bt:seed_range:{obj} names no movable object")
+        ranges[obj] = _seed_range(path, obj, data)
+    return SceneDeclaration(path.stem, path, arms, objects, movable, MappingProxyType(ranges))
+
+
+def shipped_scenes_dir() -> Path:
+    """The folder of the scenes that ship with arms-bt."""
+    try:
+        from arms_bt.resources import scenes_dir
+    except ImportError:
+        return Path(__file__).resolve().parents[2] / "models" / "scenes"
+    return scenes_dir()
+
+
+def search_dirs(name: str, task_file: Path) -> tuple[Path, ...]:
+    """The folders that :func:`find_scene` looks in for ``name``, in order."""
+    if name.endswith(".xml"):
+        return (Path(task_file).resolve().parent,)
+    dirs: list[Path] = []
+    for folder in Path(task_file).resolve().parents:
+        if (folder / "models" / "scenes").is_dir():
+            dirs.append(folder / "models" / "scenes")
+            break
+    shipped = shipped_scenes_dir()
+    if shipped not in dirs:
+        dirs.append(shipped)
+    return tuple(dirs)
+
+
+def find_scene(name: str, task_file: Path) -> Path | None:
+    """The scene file that ``scene "NAME"`` in ``task_file`` names, or ``None``.
+
+    A name ending in ``.xml`` is a path relative to the task file's folder;
+    any other name is ``NAME.xml`` in the ``models/scenes/`` folder of the
+    nearest folder (from the task file's own upwards) that has one, then
+    among the shipped scenes.
+    """
+    if not name or "\0" in name:
+        return None
+    if name.endswith(".xml"):
+        candidate = Path(task_file).resolve().parent / name
+        return candidate if candidate.is_file() else None
+    if "/" in name or "\\" in name:
+        return None
+    for folder in search_dirs(name, task_file):
+        candidate = folder / f"{name}.xml"
+        if candidate.is_file():
+            return candidate
+    return None

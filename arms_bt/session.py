@@ -1,0 +1,111 @@
+"""One verification or run of a task file, from source to report.
+
+The steps the CLI chains: check the file (no physics), pick the task, expand
+defines, compile the tree, load the scene, seed and settle the simulation,
+estimate W_est, verify on W_model, and (for ``run``) execute in MuJoCo.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from arms_bt.dsl.checker import check_file
+from arms_bt.dsl.expand import expand_task
+from arms_bt.errors import InputError, TaskFailed
+from arms_bt.observe.report import Report
+
+
+@dataclass(frozen=True)
+class Request:
+    path: Path
+    task: str | None
+    seed: int = 0
+    noise: float = 0.0
+    report: Path | None = None
+
+
+def load_task(path: Path, task: str | None):  # noqa: ANN201 - (Program, Task, scene path)
+    """Checked program, the chosen expanded task and the scene's path; InputError otherwise."""
+    result = check_file(path)
+    if not result.ok:
+        raise InputError(f"{path}: {len(result.diagnostics)} error(s)", diagnostics=result.diagnostics)
+    program = result.program
+    names = [t.name.text for t in program.tasks]
+    if task is None:
+        if len(names) != 1:
+            raise InputError(f"{path} holds {len(names)} tasks; choose one with --task: {', '.join(names)}")
+        task = names[0]
+    elif task not in names:
+        raise InputError(f"{path} has no task {task!r}; its tasks: {', '.join(names)}")
+    return program, expand_task(program, task), result.scene.path
+
+
+class Session:
+    """Holds what a verify or run builds, so that an interrupt can still report."""
+
+    def __init__(self, request: Request, command: str) -> None:
+        self.request = request
+        _, self.task, self.scene_path = load_task(request.path, request.task)
+        self.report = Report(self.task.name.text, str(request.path), command, request.seed, request.noise)
+        self.sim = None
+        self.executor = None
+
+    def verify(self):  # noqa: ANN201 - (root, plan)
+        from arms_bt.execution.estimator import Estimator
+        from arms_bt.execution.sim import Simulation
+        from arms_bt.executive.context import PlanningContext
+        from arms_bt.executive.tree import compile_task
+        from arms_bt.executive.verify import Verifier
+        from arms_bt.scene.model import SceneModel
+
+        t0 = time.perf_counter()
+        root = compile_task(self.task)
+        scene = SceneModel(self.scene_path)
+        self.sim = Simulation(scene, self.request.seed)
+        self.estimator = Estimator(self.sim, self.request.noise, self.request.seed)
+        self.ctx = PlanningContext(scene, self.request.seed)
+        w0 = self.estimator.estimate()
+        plan = Verifier(self.ctx).verify(root, w0)
+        self.report.timings["verify"] = round(time.perf_counter() - t0, 4)
+        self.report.add_plan(plan)
+        if plan.final is None:
+            last = plan.failures[-1] if plan.failures else None
+            self.report.failure = {"node": last.node, "reason": last.reason, "counts": last.counts} if last else {
+                "node": root.node_id, "reason": "nothing to verify", "counts": {}}
+            raise TaskFailed(f"verification failed at {self.report.failure['node']}: {self.report.failure['reason']}")
+        self.report.status = "success"
+        return root, plan
+
+    def run(self) -> None:
+        from arms_bt.executive.execute import Executor, tick_to_end
+        from arms_bt.executive.success import check_placed
+        from arms_bt.executive.worlds import PhysicalWorld
+
+        root, plan = self.verify()
+        self.report.status = "failure"
+        t0 = time.perf_counter()
+        self.executor = Executor(self.ctx, plan, PhysicalWorld(self.sim, self.estimator))
+        try:
+            status = tick_to_end(root, self.executor)
+        finally:
+            self.report.timings["execute"] = round(time.perf_counter() - t0, 4)
+            self.report.simulated_time = round(self.sim.time, 4)
+            self.report.events = [e.__dict__ for e in self.executor.events]
+        self.sim.hold()
+        self.sim.run(0.5)
+        checks = [check_placed(self.sim, s.objects[0], s.objects[1]) for s in plan.steps.values() if len(s.objects) == 2]
+        self.report.final_check = [c.__dict__ | {"ok": c.ok} for c in checks]
+        if status.value != "SUCCESS":
+            f = self.executor.failure
+            self.report.failure = {"node": f.node, "reason": f.reason, "counts": f.counts} if f else {
+                "node": root.node_id, "reason": "the tree failed", "counts": {}}
+            raise TaskFailed(f"execution failed at {self.report.failure['node']}: {self.report.failure['reason']}")
+        bad = [c for c in checks if not c.ok]
+        if bad:
+            c = bad[0]
+            why = ", ".join(w for w, ok in (("not inside", c.inside), ("not at rest", c.at_rest), ("touched by a hand", c.untouched)) if not ok)
+            self.report.failure = {"node": root.node_id, "reason": f"final check: {c.object} on {c.surface}: {why}", "counts": {}}
+            raise TaskFailed(self.report.failure["reason"])
+        self.report.status = "success"
