@@ -233,6 +233,7 @@ class _Recovering:
         token = error.token
         if token.start_pos != self.last_yielded:
             self.count += 1
+            self.history = [*self.history[-3:], token]
         self.repairs.append(token.start_pos or 0)
         if token.start_pos in self.stray:
             self.count -= 1

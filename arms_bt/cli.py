@@ -1,0 +1,160 @@
+"""The command line: arms-bt check | verify | run.
+
+Exit codes: 0 success; 1 the task failed or cannot be verified; 2 bad input;
+3 an internal error (one line, no traceback); 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from arms_bt import __version__
+from arms_bt.errors import InputError, TaskFailed
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # argparse's own exit status is 2 already; keep it one line
+        self.print_usage(sys.stderr)
+        print(f"arms-bt: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_INPUT)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="arms-bt", description="Behaviour-tree executive for two-armed manipulation.")
+    p.add_argument("--version", action="version", version=f"arms-bt {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    c = sub.add_parser("check", help="check task files without loading physics", description="Check .task files: syntax, scene, objects, arms, behaviours, options.")
+    c.add_argument("files", nargs="+", type=Path, metavar="FILE")
+    c.add_argument("--format", choices=("text", "json"), default="text", help="json: one JSON list of diagnostics on stdout")
+    for name, text in (("verify", "verify a task kinematically on the model world (moves no arm)"),
+                       ("run", "verify, then execute a task in MuJoCo physics")):
+        s = sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
+        s.add_argument("file", type=Path, metavar="FILE")
+        s.add_argument("--task", help="the task to use when the file holds several")
+        s.add_argument("--seed", type=int, default=0, help="seeds object placement, noise and planning (default 0)")
+        s.add_argument("--noise", type=float, default=0.0, metavar="METRES", help="estimator's position noise per axis [m] (default 0)")
+        s.add_argument("--report", type=Path, metavar="OUT.json", help="write the JSON report here")
+    return p
+
+
+def _print_input_error(exc: InputError) -> None:
+    if exc.diagnostics:
+        from arms_bt.dsl.diagnostics import format_diagnostic
+
+        sources: dict[str, str] = {}
+        for d in exc.diagnostics:
+            if d.path not in sources:
+                try:
+                    sources[d.path] = Path(d.path).read_text(encoding="utf-8", errors="replace")
+                except OSError:
+                    sources[d.path] = ""
+            print(format_diagnostic(d, sources[d.path]), file=sys.stderr)
+    else:
+        print(f"arms-bt: {exc}", file=sys.stderr)
+
+
+def _check(files: Sequence[Path], fmt: str) -> int:
+    from arms_bt.dsl.checker import check_file
+    from arms_bt.dsl.diagnostics import format_diagnostic, to_json
+
+    everything = []
+    worst = EXIT_OK
+    for path in files:
+        result = check_file(path)
+        source = result.program.source if result.program is not None else _read(path)
+        for d in result.diagnostics:
+            everything.append(to_json(d))
+            print(format_diagnostic(d, source), file=sys.stderr)
+        if not result.ok:
+            worst = EXIT_INPUT
+        elif fmt == "text":
+            print(f"{path}: ok", file=sys.stderr)
+    if fmt == "json":
+        print(json.dumps(everything, indent=2))
+    return worst
+
+
+def _read(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return ""
+
+
+def _summary(report) -> None:  # noqa: ANN001 - a Report
+    for b in report.behaviours:
+        print(f"  {b['node']}: {b['arm']} arm, candidate {b['candidate']}, planned in {b['planning_time'] * 1000:.0f} ms")
+    if report.routes:
+        for node, route in report.routes.items():
+            print(f"  {node}: route {route}")
+
+
+def _session(args: argparse.Namespace) -> int:
+    from arms_bt.session import Request, Session
+
+    request = Request(args.file, args.task, args.seed, args.noise, args.report)
+    session = Session(request, args.command)
+    report = session.report
+    try:
+        if args.command == "verify":
+            session.verify()
+            print(f"verified {report.task} (seed {args.seed}) in {report.timings['verify']:.2f} s")
+        else:
+            session.run()
+            print(f"ran {report.task} (seed {args.seed}): success; verify {report.timings['verify']:.2f} s, "
+                  f"execute {report.timings['execute']:.2f} s for {report.simulated_time:.1f} s simulated")
+        _summary(report)
+        return EXIT_OK
+    except TaskFailed as exc:
+        print(f"arms-bt: {exc}", file=sys.stderr)
+        if report.failure and report.failure.get("counts"):
+            counts = ", ".join(f"{k}: {v}" for k, v in report.failure["counts"].items())
+            print(f"  candidates rejected: {counts}", file=sys.stderr)
+        for f in report.route_failures:
+            if report.failure and f["node"] != report.failure["node"]:
+                print(f"  also failed: {f['node']}: {f['reason']}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        if session.sim is not None:
+            session.sim.hold()
+        report.status = "interrupted"
+        print("arms-bt: interrupted; the arms hold where they are", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    finally:
+        report.write(args.report)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        args = _parser().parse_args(argv)
+        if args.command == "check":
+            return _check(args.files, args.format)
+        return _session(args)
+    except InputError as exc:
+        _print_input_error(exc)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("arms-bt: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except SystemExit as exc:
+        return int(exc.code or 0) if not isinstance(exc.code, str) else EXIT_INPUT
+    except Exception as exc:  # the boundary: no traceback reaches the user
+        message = str(exc).splitlines()[0] if str(exc) else ""
+        print(f"arms-bt: internal error: {type(exc).__name__}: {message}", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def entry() -> None:
+    sys.exit(main())
+
+
+if __name__ == "__main__":
+    entry()

@@ -1,0 +1,169 @@
+"""``arms-bt fmt``: the canonical layout of a ``.task`` file, comments kept.
+
+One statement per line, four spaces per level, options as ``with k=v, ...``
+on the line of their statement or closing brace, one blank line between
+top-level items, single blank lines inside blocks kept where the source had
+them. Comments stay with the line they were on or before. Formatting is
+idempotent and leaves the meaning of the file unchanged.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from arms_bt.dsl import ast as a
+from arms_bt.dsl.parser import get_parser, parse_source
+from arms_bt.errors import InputError
+
+__all__ = ["format_program"]
+
+_INDENT = "    "
+
+
+@dataclass
+class _Line:
+    indent: int
+    text: str
+    origin: int
+    closing: bool = False
+    item: bool = False
+    leading: list[tuple[int, str]] = field(default_factory=list)
+    trailing: list[str] = field(default_factory=list)
+
+
+def _with(options: tuple[a.Option, ...]) -> str:
+    return " with " + ", ".join(f"{o.key.text}={o.raw}" for o in options) if options else ""
+
+
+def _names(names: tuple[a.Name, ...]) -> str:
+    return ", ".join(n.text for n in names)
+
+
+def _simple(stmt: a.Stmt) -> str | None:
+    if isinstance(stmt, a.Estimate):
+        return "estimate" + _with(stmt.options)
+    if isinstance(stmt, a.Beh):
+        arm = f" arm {stmt.arm.text}" if stmt.arm is not None else ""
+        return f"beh {stmt.behaviour.text}({_names(stmt.objects)}){arm}{_with(stmt.options)}"
+    if isinstance(stmt, a.Call):
+        return f"{stmt.name.text}({_names(stmt.args)}){_with(stmt.options)}"
+    return None
+
+
+def _header(node: object) -> str:
+    if isinstance(node, a.Task):
+        return f"task {node.name.text} {{"
+    if isinstance(node, a.Define):
+        return f"define {node.name.text}({_names(node.params)}) {{"
+    if isinstance(node, a.Route):
+        return f"route {node.name.text} {{"
+    return f"{type(node).__name__.lower()} {{"
+
+
+class _Layout:
+    def __init__(self, source: str) -> None:
+        self.source = source
+        self.source_lines = source.split("\n")
+        self.lines: list[_Line] = []
+        self.comments: list[tuple[int, str, bool]] = []
+        self.closers: dict[int, int] = {}
+        self.openers: list[int] = []
+        self._tokens()
+
+    def _tokens(self) -> None:
+        stack: list[int] = []
+        last_code_line = 0
+        for token in get_parser().lex(self.source, dont_ignore=True):
+            if token.type == "WS":
+                continue
+            line = token.line or 0
+            if token.type == "COMMENT":
+                self.comments.append((line, str(token).rstrip(), last_code_line == line))
+                continue
+            last_code_line = token.end_line or line
+            if token.type == "LBRACE":
+                stack.append(token.start_pos or 0)
+                self.openers.append(token.start_pos or 0)
+            elif token.type == "RBRACE" and stack:
+                self.closers[stack.pop()] = line
+
+    def _close_line(self, node: object) -> int:
+        span: a.Span = getattr(node, "span")
+        i = bisect.bisect_left(self.openers, span.start)
+        return self.closers.get(self.openers[i], span.end_line) if i < len(self.openers) else span.end_line
+
+    def item(self, node: a.Task | a.Define | a.Name) -> None:
+        if isinstance(node, a.Name):
+            self.lines.append(_Line(0, f'scene "{node.text}"', node.span.line, item=True))
+            return
+        self.lines.append(_Line(0, _header(node), node.span.line, item=True))
+        self._walk([(c, 1, False) for c in reversed(node.body)])
+        self.lines.append(_Line(0, "}", self._close_line(node), closing=True))
+
+    def _walk(self, work: list[tuple[object, int, bool]]) -> None:
+        while work:
+            node, depth, closing = work.pop()
+            if closing:
+                assert isinstance(node, _Line)
+                self.lines.append(node)
+                continue
+            stmt = node
+            text = _simple(stmt)  # type: ignore[arg-type]
+            span: a.Span = getattr(stmt, "span")
+            if text is not None:
+                self.lines.append(_Line(depth, text, span.line))
+                continue
+            self.lines.append(_Line(depth, _header(stmt), span.line))
+            close = _Line(depth, "}" + _with(getattr(stmt, "options", ())), self._close_line(stmt), closing=True)
+            work.append((close, depth, True))
+            work.extend((c, depth + 1, False) for c in reversed(a.children(stmt)))
+
+    def _blank_before(self, line: int) -> bool:
+        return 2 <= line <= len(self.source_lines) and not self.source_lines[line - 2].strip()
+
+    def render(self) -> str:
+        origins = [ln.origin for ln in self.lines]
+        tail: list[tuple[int, str]] = []
+        for line, text, trailing in self.comments:
+            if trailing and self.lines:
+                i = max(bisect.bisect_right(origins, line) - 1, 0)
+                self.lines[i].trailing.append(text)
+                continue
+            i = bisect.bisect_right(origins, line)
+            (self.lines[i].leading if i < len(self.lines) else tail).append((line, text))
+        out: list[str] = []
+        previous = ""
+        for ln in self.lines:
+            indent = ln.indent + 1 if ln.closing else ln.indent
+            entries = [(o, indent, t, False) for o, t in ln.leading] + [(ln.origin, ln.indent, ln.text, True)]
+            for n, (origin, level, text, code) in enumerate(entries):
+                if out and n == 0 and ln.item:
+                    out.append("")
+                elif out and not previous.endswith("{") and self._blank_before(origin) and not (code and ln.closing):
+                    out.append("")
+                suffix = "".join(f"  {c}" for c in ln.trailing) if code else ""
+                out.append(_INDENT * level + text + suffix)
+                previous = text if code else previous
+        for n, (origin, text) in enumerate(tail):
+            if out and (n == 0 or self._blank_before(origin)):
+                out.append("")
+            out.append(text)
+        return "\n".join(out).rstrip() + "\n" if out else ""
+
+
+def format_program(source: str, path: Path | str = "<string>") -> str:
+    """``source`` in the canonical layout; raises :class:`InputError` if it has syntax errors."""
+    parsed = parse_source(source, path)
+    errors = [d for d in parsed.diagnostics if d.severity == "error"]
+    if errors or parsed.program is None:
+        first = errors[0] if errors else None
+        where = f"{first.path}:{first.span.line}:{first.span.column}: {first.message}" if first else "cannot parse"
+        raise InputError(f"cannot format: {where}", diagnostics=errors)
+    program = parsed.program
+    layout = _Layout(source)
+    items: list[a.Task | a.Define | a.Name] = [*program.scenes, *program.tasks, *program.defines]
+    for node in sorted(items, key=lambda n: n.span.start):
+        layout.item(node)
+    return layout.render()

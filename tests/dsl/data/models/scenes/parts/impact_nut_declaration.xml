@@ -1,0 +1,8 @@
+<mujoco>
+  <custom>
+    <text name="arms_bt:arms" data="left right"/>
+    <text name="arms_bt:objects" data="table impact nut bolt"/>
+    <text name="arms_bt:movable" data="impact"/>
+    <numeric name="arms_bt:seed_range:impact" data="0.3 0.5 -0.2 0.0 -1.57 1.57"/>
+  </custom>
+</mujoco>

@@ -1,0 +1,3 @@
+<mujoco model="undeclared">
+  <worldbody/>
+</mujoco>

@@ -1,0 +1,65 @@
+"""One full physics run of pick_place, and the proof that the grasp is physical."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import py_trees
+import pytest
+from py_trees.common import Status
+
+from arms_bt.executive.execute import Executor
+from arms_bt.executive.worlds import PhysicalWorld
+from arms_bt.session import Request, Session
+
+TASK = Path(__file__).resolve().parents[1] / "tasks" / "pick_place.task"
+TABLE_TOP = 0.70  # [m]
+
+
+def test_pick_place_runs_in_physics():
+    session = Session(Request(TASK, None, seed=0, noise=0.003), "run")
+    session.run()
+    r = session.report
+    assert r.status == "success"
+    assert [b["behaviour"] for b in r.behaviours] == ["power_grasp", "place"]
+    assert r.behaviours[0]["arm"] == r.behaviours[1]["arm"]
+    (check,) = r.final_check
+    assert check["ok"] and check["inside"] and check["at_rest"] and check["untouched"]
+    x, y, z = check["position"]
+    assert abs(x - 0.66) < 0.085 and abs(y) < 0.085 and z < TABLE_TOP + 0.04
+
+
+def test_opening_the_fingers_mid_carry_drops_the_block():
+    session = Session(Request(TASK, None, seed=0, noise=0.0), "run")
+    root, plan = session.verify()
+    executor = Executor(session.ctx, plan, PhysicalWorld(session.sim, session.estimator))
+    tree = py_trees.trees.BehaviourTree(root)
+    tree.setup(executor=executor)
+    place = next(n for n in root.iterate() if n.name == "place(block, tray)")
+    carrying = 0
+    while carrying < 6:  # six ticks (0.6 s) into the carry towards the tray
+        tree.tick()
+        assert root.status == Status.RUNNING
+        if place.children[3].status == Status.RUNNING:
+            carrying += 1
+    sim = session.sim
+    arm = plan.steps[place.node_id].arm
+    lifted = sim.object_pose("block")[2, 3]
+    assert lifted > TABLE_TOP + 0.1
+    assert session.estimator.estimate().holder_of("block") == arm
+    sim.data.ctrl[sim.scene.arms[arm].grip_ctrl] = 0.05  # open
+    sim.run(1.0)
+    assert sim.object_pose("block")[2, 3] < TABLE_TOP + 0.05
+    assert session.estimator.estimate().holder_of("block") is None
+
+
+@pytest.mark.parametrize("seed", [4])
+def test_same_seed_same_choices(seed):
+    from arms_bt.observe.report import comparable
+
+    reports = []
+    for _ in range(2):
+        s = Session(Request(TASK, None, seed=seed, noise=0.003), "verify")
+        s.verify()
+        reports.append(comparable(__import__("json").loads(s.report.to_json())))
+    assert reports[0] == reports[1]
