@@ -24,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "models" / "scenes" / "tabletop.xml"
 OUT = ROOT / "models" / "manipulation"
 PREGRASP = 0.10  # [m]
+TOP_GRASP_HEIGHT = 0.01  # [m] tool site above the box centre in a top grasp
 LIFT = 0.15  # [m]
 PLACE_CLEARANCE = 0.004  # [m] object released this high above the surface
 PLACE_APPROACH = 0.10  # [m]
@@ -50,7 +51,8 @@ def box_grasps(half: np.ndarray) -> list[dict]:
     for k in range(4):
         yaw = k * np.pi / 2
         closing = np.array([np.cos(yaw), np.sin(yaw), 0.0])
-        out.append({"id": f"top_{k * 90}", "rank": len(out), "T": T(site_frame(down, closing), [0, 0, 0]),
+        # 1 cm above the centre: the fingertips stay 15 mm clear of the support under estimation noise
+        out.append({"id": f"top_{k * 90}", "rank": len(out), "T": T(site_frame(down, closing), [0, 0, TOP_GRASP_HEIGHT]),
                     "approach": PREGRASP, "lift": LIFT})
     for k in range(4):
         yaw = k * np.pi / 2

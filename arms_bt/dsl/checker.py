@@ -67,6 +67,12 @@ class _Checker:
         """Whether the parser repaired something inside ``span`` (its shape may be an artefact)."""
         return any(span.start <= r <= span.end for r in self.repairs)
 
+    def repaired_after(self, name: a.Name) -> bool:
+        """Whether the parser repaired the token after ``name`` (so it may not be what it seems)."""
+        rest = self.program.source[name.span.end:]
+        offset = name.span.end + len(rest) - len(rest.lstrip())
+        return name.span.start in self.repairs or offset in self.repairs
+
     def run(self) -> list[Diagnostic]:
         self._file()
         for define in self.program.defines:
@@ -222,7 +228,7 @@ class _Checker:
         name = call.name.text
         define = self.defines.get(name)
         if define is None:
-            if name:
+            if name and not self.repaired_after(call.name):
                 hint = did_you_mean(name, self.defines)
                 if name in REGISTRY:
                     hint = f"`{name}` is a behaviour: write `beh {name}(...)`"

@@ -192,8 +192,20 @@ class _Recovering:
         stack[:] = [Tree(v.data, list(v.children), v.meta) if isinstance(v, Tree) else v for v in stack]
         return trial
 
-    def _score(self, ip: InteractiveParser, feed: list[Token]) -> int:
+    @staticmethod
+    def _skip(ip: InteractiveParser, count: int) -> bool:
+        """Drop the next ``count`` tokens of ``ip``'s input; ``False`` if the input ends first."""
+        for _ in range(count):
+            try:
+                next(iter(ip.lexer_thread.lex(ip.parser_state)))
+            except (StopIteration, UnexpectedInput):
+                return False
+        return True
+
+    def _score(self, ip: InteractiveParser, feed: list[Token], skip: int = 0) -> int:
         trial = self._fork(ip)
+        if skip and not self._skip(trial, skip):
+            return -1
         try:
             for token in feed:
                 trial.feed_token(token)
@@ -233,18 +245,22 @@ class _Recovering:
         token = error.token
         if token.start_pos != self.last_yielded:
             self.count += 1
-            self.history = [*self.history[-3:], token]
+            self.history = [*self.history[-7:], token]
         self.repairs.append(token.start_pos or 0)
         if token.start_pos in self.stray:
             self.count -= 1
             return
         self._report(syntax.describe_error(self, ip, token, error.expected))
-        best, best_score = [], -1
+        best, best_score, best_skip = [], -1, 0
         for feed in self._candidates(ip, token):
             score = self._score(ip, feed)
             if score > best_score:
                 best, best_score = feed, score
+            if not feed and best_score < _LOOKAHEAD and self._score(ip, [], skip=1) > best_score:
+                best, best_score, best_skip = [], self._score(ip, [], skip=1), 1
         self.last_score = best_score
+        if best_skip:
+            self._skip(ip, best_skip)
         for t in best:
             ip.feed_token(t)
 
@@ -288,7 +304,7 @@ class _Recovering:
                 for token in ip.iter_parse():
                     self.count += 1
                     self.last_yielded = token.start_pos
-                    self.history = [*self.history[-3:], token]
+                    self.history = [*self.history[-7:], token]
                 return ip.feed_token(self.eof)
             except UnexpectedToken as error:
                 if error.token.type == "$END":

@@ -29,6 +29,7 @@ EOF_ORDER = {"RBRACE": 0, "RPAR": 1, "LBRACE": 2, "NAME": 3, "EQUAL": 4, "STRING
 _PUNCT = {"LBRACE": "{", "RBRACE": "}", "LPAR": "(", "RPAR": ")", "COMMA": ",", "EQUAL": "="}
 _STATEMENT = {"ESTIMATE", "BEH", "SEQ", "LINKED", "CHOOSE", "ROUTE", "NAME"}
 _TOP = {"SCENE", "TASK", "DEFINE"}
+_STATEMENT_WORDS = ["estimate", "beh", "seq", "linked", "choose", "route"]
 _ORDER = [
     "STATEMENT", "TOP", "NAME", "NUMBER", "STRING", "LPAR", "RPAR", "LBRACE", "RBRACE", "COMMA", "EQUAL",
     "ARM", "WITH", "$END",
@@ -92,6 +93,7 @@ class _Parse(Protocol):
     path: str
     index: LineIndex
     history: list[Token]
+    repairs: list[int]
 
 
 def _got(token: Token) -> str:
@@ -152,12 +154,17 @@ def describe_error(parse: _Parse, ip: InteractiveParser, token: Token, expected:
         hint = f"`{value}` is a keyword and cannot be used as a name"
     elif token.type == "NAME":
         hint = did_you_mean(value, [t.lower() for t in accepted if t.lower() in KEYWORDS])
+        before = history[-2] if len(history) >= 2 else None
+        if hint is None and before is not None and before.type == "NAME" and "LPAR" in accepted:
+            close = did_you_mean(str(before), _STATEMENT_WORDS)
+            hint = close and close.replace("?", f" instead of `{before}`?")
     if token.type == "ARM" and any(t.type == "WITH" for t in history[-6:]):
         hint = "write `arm ARM` before `with`"
     if len(history) >= 3 and [t.type for t in history[-3:-1]] == ["NUMBER", "NAME"] and "LPAR" in accepted:
         number, unit = history[-3], history[-2]
         if number.end_pos is not None and unit.start_pos is not None:
             start, end = number.end_pos, unit.end_pos or unit.start_pos
+            parse.repairs.append(unit.start_pos)
             message = f"unexpected space between `{number}` and its unit `{unit}`"
             hint = f"write the unit right after the number: `{number}{unit}`"
     if token.type == "LBRACE" and "LPAR" in accepted and where == " after the define's name":
