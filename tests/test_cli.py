@@ -1,0 +1,91 @@
+"""The CLI's exit codes and messages, as a user meets them."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from arms_bt.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+TASK = ROOT / "tasks" / "pick_place.task"
+DATA = Path(__file__).resolve().parent / "data"
+
+
+def test_version_and_help(capsys):
+    assert main(["--version"]) == 0
+    assert "arms-bt" in capsys.readouterr().out
+    for cmd in ("check", "verify", "run"):
+        assert main([cmd, "--help"]) == 0
+        assert "--" in capsys.readouterr().out
+    assert main(["verify"]) == 2  # missing FILE: argparse's usage error, exit 2
+
+
+def test_check_clean_file():
+    assert main(["check", str(TASK)]) == 0
+
+
+@pytest.mark.parametrize(
+    ("body", "line", "col", "code"),
+    [
+        ("task t {\n    beh power_grab(block)\n}\n", 3, 9, "E013"),  # unknown behaviour
+        ("task t {\n    beh power_grasp(blok)\n}\n", 3, 21, "E011"),  # unknown object
+        ("task t {\n    beh power_grasp(block) arm middle\n}\n", 3, 32, "E012"),  # unknown arm
+        ("task t {\n    beh power_grasp(block\n}\n", 4, 1, "E001"),  # syntax error
+    ],
+)
+def test_bad_file_is_located_and_exits_2(tmp_path, capsys, body, line, col, code):
+    f = tmp_path / "bad.task"
+    f.write_text('scene "tabletop"\n' + body)
+    for cmd in (["check"], ["verify"], ["run"]):
+        assert main([*cmd, str(f)]) == 2
+        err = capsys.readouterr().err
+        assert f"{f}:{line}:{col}:" in err
+        assert code in err and "^" in err
+        assert "Traceback" not in err
+
+
+def test_check_json_lists_diagnostics(tmp_path, capsys):
+    f = tmp_path / "bad.task"
+    f.write_text('scene "tabletop"\ntask t {\n    beh power_grab(blok)\n}\n')
+    assert main(["check", "--format", "json", str(f)]) == 2
+    diags = json.loads(capsys.readouterr().out)
+    assert [(d["code"], d["line"], d["column"]) for d in diags] == [("E013", 3, 9), ("E011", 3, 20)]
+
+
+def test_several_tasks_need_a_choice(tmp_path, capsys):
+    f = tmp_path / "two.task"
+    f.write_text('scene "tabletop"\ntask a {\n    estimate\n}\ntask b {\n    estimate\n}\n')
+    assert main(["check", str(f)]) == 0
+    assert main(["verify", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "a, b" in err and "--task" in err
+
+
+def test_unreachable_block_exits_1_with_counts(tmp_path, capsys):
+    report = tmp_path / "r.json"
+    assert main(["verify", str(DATA / "far_block.task"), "--report", str(report)]) == 1
+    err = capsys.readouterr().err
+    assert "power_grasp(block)" in err and "no IK" in err
+    r = json.loads(report.read_text())
+    assert r["status"] == "failure"
+    assert r["failure"]["node"] == "pick_place/linked/power_grasp(block)"
+    assert sum(r["failure"]["counts"].values()) == 16  # 8 grasps for each of the 2 arms
+
+
+def test_verify_prints_arm_candidate_and_time(tmp_path, capsys):
+    report = tmp_path / "r.json"
+    assert main(["verify", str(TASK), "--seed", "1", "--report", str(report)]) == 0
+    out = capsys.readouterr().out
+    assert "arm, candidate top_" in out and "planned in" in out
+    r = json.loads(report.read_text())
+    assert r["status"] == "success" and r["seed"] == 1
+    assert {"verify"} <= set(r["timings"])
+    assert [b["behaviour"] for b in r["behaviours"]] == ["power_grasp", "place"]
+
+
+def test_missing_file_is_bad_input(capsys):
+    assert main(["verify", "no/such.task"]) == 2
+    assert "no/such.task" in capsys.readouterr().err
