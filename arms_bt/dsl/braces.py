@@ -51,9 +51,25 @@ def _what(index: LineIndex, offset: int) -> str:
     return f"`{' '.join(words)} {{`"
 
 
+def _unclosed_count(source: str) -> int:
+    depth = 0
+    for match in _TOKENS.finditer(source):
+        if match.group() == "{":
+            depth += 1
+        elif match.group() == "}":
+            depth = max(depth - 1, 0)
+    return depth
+
+
 def scan_braces(source: str, path: str, index: LineIndex | None = None) -> BraceScan:
-    """Match the braces of ``source`` (comments and strings skipped, as the lexer does)."""
+    """Match the braces of ``source`` (comments and strings skipped, as the lexer does).
+
+    The layout is only consulted when some ``{`` is left open at the end, and
+    only to choose which blocks those are: a file whose braces balance gets
+    no brace diagnostics.
+    """
     index = index or LineIndex(source)
+    budget = _unclosed_count(source)
     stack: list[int] = []
     diags: list[Diagnostic] = []
     unclosed: list[int] = []
@@ -86,12 +102,13 @@ def scan_braces(source: str, path: str, index: LineIndex | None = None) -> Brace
                 )
         elif text == "}":
             indent, first = _indent(index, offset)
-            if stack and first and _indent(index, stack[-1])[0] > indent:
+            if budget and stack and first and _indent(index, stack[-1])[0] > indent:
                 match_at = next(
                     (j for j in range(len(stack) - 1, -1, -1) if _indent(index, stack[j])[0] == indent),
                     None,
                 )
-                if match_at is not None:
+                if match_at is not None and len(stack) - match_at - 1 <= budget:
+                    budget -= len(stack) - match_at - 1
                     line, _ = index.position(offset)
                     for opener in stack[match_at + 1:]:
                         report_unclosed(

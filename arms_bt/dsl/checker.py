@@ -17,7 +17,8 @@ from arms_bt.dsl.diagnostics import Diagnostic, LineIndex, Severity, did_you_mea
 from arms_bt.dsl.options import check_value, node_option
 from arms_bt.dsl.parser import parse_source
 from arms_bt.errors import InputError
-from arms_bt.manipulation.behaviours import NODE_OPTIONS, REGISTRY, BehaviourSpec, OptionSpec
+from arms_bt.manipulation import behaviours
+from arms_bt.manipulation.behaviours import NODE_OPTIONS, BehaviourSpec, OptionSpec
 from arms_bt.scene.declaration import SceneDeclaration, find_scene, load_declaration, search_dirs
 
 __all__ = ["CheckResult", "check_file", "check_program", "check_source"]
@@ -190,14 +191,14 @@ class _Checker:
 
     def _beh(self, beh: a.Beh, params: set[str]) -> None:
         name = beh.behaviour.text
-        spec = REGISTRY.get(name)
+        spec = behaviours.REGISTRY.get(name)
         if spec is None:
             if name:
-                hint = did_you_mean(name, REGISTRY)
+                hint = did_you_mean(name, behaviours.REGISTRY)
                 if name in self.defines:
                     hint = f"`{name}` is a define: call it without `beh`, as `{name}(...)`"
                 self.report("E013", beh.behaviour.span, f"unknown behaviour `{name}`; the behaviours are "
-                            f"{_listing(list(REGISTRY))}", hint)
+                            f"{_listing(list(behaviours.REGISTRY))}", hint)
         else:
             count = len(beh.objects)
             if not spec.min_objects <= count <= spec.max_objects and not self.touched(beh.span):
@@ -230,7 +231,7 @@ class _Checker:
         if define is None:
             if name and not self.repaired_after(call.name):
                 hint = did_you_mean(name, self.defines)
-                if name in REGISTRY:
+                if name in behaviours.REGISTRY:
                     hint = f"`{name}` is a behaviour: write `beh {name}(...)`"
                 elif self.program.task(name) is not None:
                     hint = f"`{name}` is a task; tasks cannot be called, make it a `define`"
@@ -293,7 +294,7 @@ class _Checker:
     def _unknown_option(self, option: a.Option, spec: BehaviourSpec | None, where: str) -> None:
         key = option.key.text
         valid = [o.key for o in NODE_OPTIONS] + [o.key for o in (spec.options if spec else ())]
-        owners = [s.name for s in REGISTRY.values() if s.option(key) is not None]
+        owners = [s.name for s in behaviours.REGISTRY.values() if s.option(key) is not None]
         hint = did_you_mean(key, valid)
         if owners and hint is None:
             hint = f"`{key}` is an option of `{'`, `'.join(owners)}` only: write it on that `beh`"

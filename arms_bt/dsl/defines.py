@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from arms_bt.dsl.ast import Beh, Call, Define, Span, Task, walk
-from arms_bt.manipulation.behaviours import REGISTRY
+from arms_bt.manipulation import behaviours
 
 __all__ = ["Conflict", "DefineInfo", "Role", "analyse_defines", "calls_in"]
 
@@ -78,7 +78,7 @@ def _direct_uses(define: Define, params: set[str]) -> list[tuple[str, Role, Span
         uses += [(o.text, "object", o.span) for o in stmt.objects if o.text in params]
         if stmt.arm is not None and stmt.arm.text in params:
             uses.append((stmt.arm.text, "arm", stmt.arm.span))
-        spec = REGISTRY.get(stmt.behaviour.text)
+        spec = behaviours.REGISTRY.get(stmt.behaviour.text)
         for option in stmt.options:
             own = spec.option(option.key.text) if spec else None
             if own is not None and own.kind == "arm" and option.value in params:

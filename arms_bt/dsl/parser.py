@@ -164,6 +164,7 @@ class _Recovering:
         self.last_error = -_QUIET_AFTER_ERROR - 1
         self.last_score = 0
         self.last_yielded: int | None = None
+        self.eof_wants_brace = False
         self.history: list[Token] = []
         end_line, end_column = index.position(len(source))
         self.eof = Token("$END", "", len(source), end_line, end_column, end_line, end_column, len(source))
@@ -265,6 +266,7 @@ class _Recovering:
             ip.feed_token(t)
 
     def _recover_eof(self, ip: InteractiveParser, error: UnexpectedToken) -> Any:
+        self.eof_wants_brace = "RBRACE" in syntax.acceptable(ip, error.expected)
         self._report(syntax.describe_error(self, ip, self.eof, error.expected))
         self.repairs.append(len(self.source))
         for _ in range(100_000):
@@ -334,7 +336,8 @@ def parse_source(source: str, path: Path | str = "<string>") -> ParseResult:
     recovering = _Recovering(source, shown, index, braces.stray)
     tree = recovering.run()
     items = _ToAst().transform(tree) if tree is not None else []
-    errors = [d for d in recovering.diags if not _explained(d, braces, len(source))]
+    end = len(source) if recovering.eof_wants_brace else -1
+    errors = [d for d in recovering.diags if not _explained(d, braces, end)]
     diags = sort_diagnostics([*braces.diagnostics, *errors])
     return ParseResult(_program(items, source, path), diags, tuple(recovering.repairs))
 

@@ -128,19 +128,20 @@ def _expected(types: set[str]) -> str:
     return said[0] if len(said) == 1 else ", ".join(said[:-1]) + " or " + said[-1]
 
 
-def _accepts(ip: InteractiveParser, fallback: set[str]) -> set[str]:
+def acceptable(ip: InteractiveParser, fallback: set[str]) -> set[str]:
+    """The terminals that ``ip`` can take next (``fallback`` if that cannot be worked out)."""
     try:
-        accepted = {t for t in ip.accepts() if t.isupper()}
+        names = {t for t in ip.accepts() if t.isupper()}
     except Exception:  # noqa: BLE001 - a best effort; the raw expected set is still right
-        accepted = set()
-    return accepted or set(fallback)
+        names = set()
+    return names or set(fallback)
 
 
 def describe_error(parse: _Parse, ip: InteractiveParser, token: Token, expected: set[str]) -> Diagnostic:
     """The E001 diagnostic for ``token`` arriving where the parser in ``ip`` cannot take it."""
     from arms_bt.dsl.parser import get_parser
 
-    accepted = _accepts(ip, expected)
+    accepted = acceptable(ip, expected)
     where = _labels(get_parser()).get(state_key(ip.parser_state), "")
     history = parse.history
     start = token.start_pos or 0

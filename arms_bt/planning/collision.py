@@ -3,8 +3,15 @@
 The shapes are MuJoCo's own collision primitives (boxes, capsules, spheres,
 cylinders, the floor plane) turned into coal geometries, so coal and MuJoCo
 check the same shapes, and the pairs checked are those MuJoCo would check
-(same body, parent-child and contype/conaffinity filtering). Forward
-kinematics is MuJoCo's ``mj_kinematics`` on a private MjData.
+(same body, parent-child, contype/conaffinity and <exclude> filtering).
+Forward kinematics is MuJoCo's ``mj_kinematics`` on a private MjData.
+
+Broad phase: coal's broad-phase managers need each moving object's transform
+and AABB pushed from Python on every check (three calls per geom), which cost
+three quarters of a check here. Instead one vectorised NumPy pass over
+MuJoCo's bounding spheres (``geom_rbound``) keeps only the pairs that can
+touch; coal's narrow phase (precomputed ``ComputeCollision`` functors) then
+decides those pairs exactly.
 """
 
 from __future__ import annotations
@@ -67,11 +74,19 @@ def collidable_geoms(model: mujoco.MjModel) -> list[int]:
     return [g for g in range(model.ngeom) if model.geom_contype[g] or model.geom_conaffinity[g]]
 
 
+def _pose(d: mujoco.MjData, i: int, body: bool = False) -> Mat4:
+    T = np.eye(4)
+    T[:3, :3] = (d.xmat if body else d.geom_xmat)[i].reshape(3, 3)
+    T[:3, 3] = (d.xpos if body else d.geom_xpos)[i]
+    return T
+
+
 class ArmCollisionChecker:
     """Is the arm collision-free at joint values q (7,), given the rest of the scene?
 
     The rest of the scene (the other arm, objects) is fixed at ``qpos`` for the
-    checker's lifetime; build one per planning query.
+    checker's lifetime; build one per planning query. ``ignore_objects`` are
+    left out entirely (the object a grasp is about to touch, say).
     """
 
     def __init__(
@@ -80,101 +95,93 @@ class ArmCollisionChecker:
         ignore_objects: frozenset[str] = frozenset(),
     ) -> None:
         m = scene.model
-        self.scene, self.arm = scene, scene.arms[arm]
-        self._data = mujoco.MjData(m)
-        self._data.qpos[:] = qpos
-        mujoco.mj_kinematics(m, self._data)
-        self.held = held
+        self.scene, self.arm, self.margin = scene, scene.arms[arm], margin
+        self._site = self.arm.site_id
+        self._data = d = mujoco.MjData(m)
+        d.qpos[:] = qpos
+        mujoco.mj_kinematics(m, d)
         held_geoms = scene.objects[held.object].geoms if held else frozenset()
-        ignored = set(held_geoms)
-        for name in ignore_objects:
-            ignored |= scene.objects[name].geoms
-        moving = [g for g in collidable_geoms(m) if g in self.arm.geoms]
-        static = [g for g in collidable_geoms(m) if g not in self.arm.geoms and g not in ignored]
+        ignored = set(held_geoms).union(*(scene.objects[n].geoms for n in ignore_objects))
+        self._arm_geoms = [g for g in collidable_geoms(m) if g in self.arm.geoms]
+        static = [g for g in collidable_geoms(m) if g not in self.arm.geoms and g not in ignored and coal_shape(m, g) is not None]
+        # Held geoms: fixed transforms from the tool site.
+        self._held_T: list[Mat4] = []
+        if held:
+            T_world_body = _pose(d, scene.objects[held.object].body_id, body=True)
+            self._held_T = [held.T_site_object @ np.linalg.inv(T_world_body) @ _pose(d, g) for g in sorted(held_geoms)]
+        held_list = sorted(held_geoms)
+        movers = self._arm_geoms + held_list  # index i < n_arm: an arm geom; else a held geom
+        self._n_arm = len(self._arm_geoms)
+        # ComputeCollision keeps raw pointers to the shapes: they must live as long as the checker.
+        self._shapes = shapes = {g: coal_shape(m, g) for g in movers + static}
+        hand = self.arm.hand_geoms
+        n_mov, ns = len(movers), len(static)
+        # One flat list of candidate pairs (a, b) over the point buffer [movers..., statics...].
+        pairs = [(i, j) for i, a in enumerate(self._arm_geoms) for j, b in enumerate(self._arm_geoms)
+                 if i < j and mujoco_checks_pair(m, a, b)]
+        pairs += [(i, self._n_arm + k) for i, a in enumerate(self._arm_geoms) if a not in hand for k in range(len(held_list))]
+        planes = {j for j, g in enumerate(static) if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE}
+        pairs += [(i, n_mov + j) for i in range(n_mov) for j in range(ns) if j not in planes]
+        plane_pairs = [(i, j) for i in range(n_mov) for j in sorted(planes)]
+        rb = np.concatenate([[m.geom_rbound[g] for g in movers], [m.geom_rbound[g] for g in static]])
+        self._buf = np.zeros((n_mov + ns, 3))
+        self._buf[n_mov:] = d.geom_xpos[static].reshape(-1, 3)
+        self._ia = np.array([a for a, _ in pairs], dtype=int)
+        self._ib = np.array([b for _, b in pairs], dtype=int)
+        self._reach2 = (rb[self._ia] + rb[self._ib] + margin) ** 2
+        self._pa = np.array([a for a, _ in plane_pairs], dtype=int)
+        normals = np.array([d.geom_xmat[static[j]].reshape(3, 3)[:, 2] for _, j in plane_pairs]).reshape(-1, 3)
+        offsets = np.array([d.geom_xpos[static[j]] @ d.geom_xmat[static[j]].reshape(3, 3)[:, 2] for _, j in plane_pairs])
+        self._plane_n, self._plane_reach = normals, offsets + rb[self._pa] + margin
+        geom_of = movers + static
+        self._fns = [coal.ComputeCollision(shapes[geom_of[a]], shapes[geom_of[b]]) for a, b in pairs]
+        self._plane_fns = [coal.ComputeCollision(shapes[movers[a]], shapes[static[j]]) for a, j in plane_pairs]
+        self._plane_j = [n_mov + j for _, j in plane_pairs]
+        self._static_tf = {n_mov + j: coal.Transform3s(d.geom_xmat[g].reshape(3, 3), d.geom_xpos[g].copy()) for j, g in enumerate(static)}
+        self._n_mov = n_mov
+        self._arm_idx = np.array(self._arm_geoms, dtype=int)
         self._request = coal.CollisionRequest()
         self._request.security_margin = margin
-        self._moving = [(g, coal.CollisionObject(coal_shape(m, g))) for g in moving]
-        self._held: list[tuple[Mat4, coal.CollisionObject]] = []
-        if held:
-            body = scene.objects[held.object].body_id
-            T_world_body = _geom_or_body_pose(self._data, body, is_body=True)
-            for g in sorted(held_geoms):
-                T_body_geom = np.linalg.inv(T_world_body) @ _geom_or_body_pose(self._data, g)
-                self._held.append((held.T_site_object @ T_body_geom, coal.CollisionObject(coal_shape(m, g))))
-        self._static = coal.DynamicAABBTreeCollisionManager()
-        self._static_objects = []
-        for g in static:
-            shape = coal_shape(m, g)
-            if shape is None:
-                continue
-            obj = coal.CollisionObject(shape)
-            obj.setTransform(coal.Transform3s(self._data.geom_xmat[g].reshape(3, 3), self._data.geom_xpos[g]))
-            obj.computeAABB()
-            self._static_objects.append(obj)
-        for obj in self._static_objects:
-            self._static.registerObject(obj)
-        self._static.setup()
-        self._mover = coal.DynamicAABBTreeCollisionManager()
-        movers = [o for _, o in self._moving] + [o for _, o in self._held]
-        for obj in movers:
-            self._mover.registerObject(obj)
-        self._mover.setup()
-        index = {g: i for i, (g, _) in enumerate(self._moving)}
-        self._self_pairs = [
-            (coal.ComputeCollision(self._moving[index[a]][1].collisionGeometry(), self._moving[index[b]][1].collisionGeometry()), index[a], index[b])
-            for a in moving for b in moving if a < b and mujoco_checks_pair(m, a, b)
-        ]
-        hand = self.arm.hand_geoms
-        for hi, (_, obj) in enumerate(self._held):
-            for a in moving:
-                if a not in hand:
-                    self._self_pairs.append((coal.ComputeCollision(self._moving[index[a]][1].collisionGeometry(), obj.collisionGeometry()), index[a], len(self._moving) + hi))
+        self._result = coal.CollisionResult()
         self.checks = 0
 
-    def _place(self, q: NDArray[np.float64]) -> list[coal.Transform3s]:
-        d, m = self._data, self.scene.model
-        d.qpos[self.arm.qpos_adr] = q
-        mujoco.mj_kinematics(m, d)
-        transforms = []
-        for g, obj in self._moving:
-            tf = coal.Transform3s(d.geom_xmat[g].reshape(3, 3), d.geom_xpos[g])
-            obj.setTransform(tf)
-            obj.computeAABB()
-            transforms.append(tf)
-        if self._held:
-            T_world_site = np.eye(4)
-            T_world_site[:3, :3] = d.site_xmat[self.arm.site_id].reshape(3, 3)
-            T_world_site[:3, 3] = d.site_xpos[self.arm.site_id]
-            for T_site_geom, obj in self._held:
-                T = T_world_site @ T_site_geom
-                tf = coal.Transform3s(T[:3, :3], T[:3, 3])
-                obj.setTransform(tf)
-                obj.computeAABB()
-                transforms.append(tf)
-        self._mover.update()
-        return transforms
+    def _rotation(self, i: int) -> NDArray[np.float64]:
+        d = self._data
+        if i < self._n_arm:
+            return d.geom_xmat[self._arm_geoms[i]].reshape(3, 3)
+        return d.site_xmat[self._site].reshape(3, 3) @ self._held_T[i - self._n_arm][:3, :3]
+
+    def _transform(self, i: int, cache: dict[int, coal.Transform3s]) -> coal.Transform3s:
+        tf = cache.get(i)
+        if tf is None:
+            tf = self._static_tf.get(i) or coal.Transform3s(self._rotation(i), self._buf[i].copy())
+            cache[i] = tf
+        return tf
+
+    def _collide(self, fn: coal.ComputeCollision, tf1: coal.Transform3s, tf2: coal.Transform3s) -> bool:
+        self._result.clear()
+        return bool(fn(tf1, tf2, self._request, self._result))
 
     def valid(self, q: NDArray[np.float64]) -> bool:
-        """True when the arm (and what it holds) touches nothing at q."""
+        """True when the arm (and what it holds) keeps ``margin`` from everything at q."""
         self.checks += 1
-        transforms = self._place(q)
-        result = coal.CollisionResult()
-        for fn, i, j in self._self_pairs:
-            result.clear()
-            if fn(transforms[i], transforms[j], self._request, result):
+        d, buf = self._data, self._buf
+        d.qpos[self.arm.qpos_adr] = q
+        mujoco.mj_kinematics(self.scene.model, d)
+        buf[: self._n_arm] = d.geom_xpos[self._arm_idx]
+        if self._held_T:
+            R_s, p_s = d.site_xmat[self._site].reshape(3, 3), d.site_xpos[self._site]
+            for k, T in enumerate(self._held_T):
+                buf[self._n_arm + k] = R_s @ T[:3, 3] + p_s
+        diff = buf[self._ia] - buf[self._ib]
+        near = np.flatnonzero(np.einsum("ij,ij->i", diff, diff) < self._reach2)
+        cache: dict[int, coal.Transform3s] = {}
+        for k in near:
+            a, b = self._ia[k], self._ib[k]
+            if self._collide(self._fns[k], self._transform(a, cache), self._transform(b, cache)):
                 return False
-        callback = coal.CollisionCallBackDefault()
-        callback.data.request = self._request
-        self._static.collide(self._mover, callback)
-        return not callback.data.result.isCollision()
-
-
-def _geom_or_body_pose(d: mujoco.MjData, i: int, is_body: bool = False) -> Mat4:
-    T = np.eye(4)
-    if is_body:
-        T[:3, :3] = d.xmat[i].reshape(3, 3)
-        T[:3, 3] = d.xpos[i]
-    else:
-        T[:3, :3] = d.geom_xmat[i].reshape(3, 3)
-        T[:3, 3] = d.geom_xpos[i]
-    return T
+        if len(self._pa):
+            for k in np.flatnonzero(np.einsum("ij,ij->i", buf[self._pa], self._plane_n) < self._plane_reach):
+                if self._collide(self._plane_fns[k], self._transform(self._pa[k], cache), self._static_tf[self._plane_j[k]]):
+                    return False
+        return True

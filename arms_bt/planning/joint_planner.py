@@ -21,7 +21,8 @@ from ompl import util as ou
 
 DEFAULT_MAX_CHECKS = 40_000
 DEFAULT_TIMEOUT = 2.0  # [s] outer wall-clock guard
-RESOLUTION = 0.02  # [rad] validity-check spacing along a motion
+RESOLUTION = 0.05  # [rad] validity-check spacing while planning (about MoveIt's default share of the extent)
+FINE_RESOLUTION = 0.01  # [rad] the final path is re-checked at this spacing before it is returned
 
 _seeded: list[int] = []
 
@@ -59,6 +60,20 @@ class JointPlanner:
         timeout: float = DEFAULT_TIMEOUT,
         simplify: bool = True,
     ) -> PathResult:
+        """A collision-free path from q_start to q_goal, or the reason there is none.
+
+        Planned with checks every RESOLUTION along motions; the result is then
+        re-checked every FINE_RESOLUTION and, should it clip an obstacle between
+        coarse checks, planned once more at the fine resolution.
+        """
+        first = self._plan(valid, q_start, q_goal, max_checks, timeout, simplify, RESOLUTION)
+        if not first.solved or _path_valid(first.path, valid, FINE_RESOLUTION):
+            return first
+        second = self._plan(valid, q_start, q_goal, max_checks, timeout, simplify, FINE_RESOLUTION)
+        return PathResult(second.solved, second.path, first.planning_time + second.planning_time,
+                          first.checks + second.checks, second.reason)
+
+    def _plan(self, valid, q_start, q_goal, max_checks, timeout, simplify, resolution) -> PathResult:  # noqa: ANN001
         t0 = time.perf_counter()
         counter = [0]
         buf = np.empty(self.dim)
@@ -82,7 +97,7 @@ class JointPlanner:
         ss = og.SimpleSetup(space)
         ss.setStateValidityChecker(check)
         si = ss.getSpaceInformation()
-        si.setStateValidityCheckingResolution(RESOLUTION / space.getMaximumExtent())
+        si.setStateValidityCheckingResolution(resolution / space.getMaximumExtent())
         ss.setPlanner(og.RRTConnect(si))
         start, goal = space.allocState(), space.allocState()
         for i in range(self.dim):
@@ -102,3 +117,11 @@ class JointPlanner:
             og.PathSimplifier(si).reduceVertices(path, 0, 0, 0.33)
         waypoints = np.array([[s[i] for i in range(self.dim)] for s in path.getStates()])
         return PathResult(True, waypoints, time.perf_counter() - t0, counter[0], "")
+
+
+def _path_valid(path: NDArray[np.float64], valid: Callable[[NDArray[np.float64]], bool], step: float) -> bool:
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
+        if not all(valid(a + (b - a) * (i / n)) for i in range(1, n)):
+            return False
+    return True

@@ -1,0 +1,57 @@
+"""The behaviour registry, and that the checker reads nothing else about behaviours."""
+
+from __future__ import annotations
+
+import types
+
+import pytest
+from dsl_support import HEAD, codes
+
+from arms_bt.manipulation import behaviours
+from arms_bt.manipulation.behaviours import NODE_OPTIONS, REGISTRY, BehaviourSpec, OptionSpec, get
+
+MINIMUM = {
+    "power_grasp": (1, "grasp"),
+    "tool_use_grasp": (1, "grasp"),
+    "pinch_grasp": (1, "grasp"),
+    "place": (2, "place"),
+    "remove_nut": (2, "tool"),
+    "handover": (1, "handover"),
+}
+
+
+def test_minimum_library() -> None:
+    assert {n: (s.min_objects, s.kind) for n, s in REGISTRY.items()} == MINIMUM
+    assert all(s.max_objects == s.min_objects and s.doc for s in REGISTRY.values())
+    assert get("handover").option("to") == OptionSpec("to", "arm", "the receiving arm", required=True)
+    assert {o.key for o in NODE_OPTIONS} == {"max_candidates", "timeout", "retry", "tolerance"}
+
+
+def test_get_unknown_lists_the_known() -> None:
+    with pytest.raises(KeyError, match="power_grasp"):
+        get("powr_grasp")
+
+
+@pytest.mark.parametrize("name", sorted(REGISTRY))
+def test_every_behaviour_checks_with_its_object_count(name: str) -> None:
+    spec = REGISTRY[name]
+    objects = ", ".join(["block", "tray"][: spec.min_objects])
+    extra = " with " + ", ".join(f"{o.key}=right" for o in spec.options if o.required) if any(
+        o.required for o in spec.options) else ""
+    assert codes(HEAD + f"task t {{ beh {name}({objects}) arm left{extra} }}\n") == []
+    too_many = ", ".join(["block", "tray", "table"][: spec.max_objects + 1])
+    assert [c for c, _, _ in codes(HEAD + f"task t {{ beh {name}({too_many}) arm left{extra} }}\n")] == ["E014"]
+
+
+def test_a_new_behaviour_is_checked_from_the_registry_alone(monkeypatch: pytest.MonkeyPatch) -> None:
+    spec = BehaviourSpec(
+        "wipe", 1, 2, ("left",), "tool",
+        options=(OptionSpec("strokes", "int", "how many", minimum=1), OptionSpec("press", "length", "depth")),
+    )
+    registry = types.MappingProxyType({**REGISTRY, "wipe": spec})
+    monkeypatch.setattr(behaviours, "REGISTRY", registry)
+    assert codes(HEAD + "task t { beh wipe(table) arm left with strokes=3, press=2mm }\n") == []
+    assert codes(HEAD + "task t { beh wipe(table, tray) }\n") == []
+    assert codes(HEAD + "task t { beh wipe(table) arm right with strokes=0, press=2 }\n") == [
+        ("E015", 2, 30), ("E035", 2, 41), ("E032", 2, 52)]
+    assert codes(HEAD + "task t { beh power_grasp(block) with strokes=3 }\n") == [("E030", 2, 38)]
