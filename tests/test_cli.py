@@ -89,3 +89,32 @@ def test_verify_prints_arm_candidate_and_time(tmp_path, capsys):
 def test_missing_file_is_bad_input(capsys):
     assert main(["verify", "no/such.task"]) == 2
     assert "no/such.task" in capsys.readouterr().err
+
+
+def test_interrupt_holds_the_arms_and_reports(tmp_path, monkeypatch, capsys):
+    from arms_bt.executive import worlds
+
+    def interrupted(self, arm, travel):
+        raise KeyboardInterrupt
+        yield  # a generator, like the real grip
+
+    monkeypatch.setattr(worlds.PhysicalWorld, "grip", interrupted)
+    report = tmp_path / "r.json"
+    assert main(["run", str(TASK), "--report", str(report)]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    r = json.loads(report.read_text())
+    assert r["status"] == "interrupted"
+    assert r["events"] and "execute" in r["timings"]
+    assert r["behaviours"][0]["behaviour"] == "power_grasp"
+
+
+def test_internal_error_is_one_line(monkeypatch, capsys):
+    from arms_bt import session
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("division by zero\nsecond line")
+
+    monkeypatch.setattr(session, "load_task", broken)
+    assert main(["verify", str(TASK)]) == 3
+    err = capsys.readouterr().err
+    assert err.strip() == "arms-bt: internal error: ZeroDivisionError: division by zero"

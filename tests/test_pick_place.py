@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import py_trees
@@ -10,6 +11,7 @@ from py_trees.common import Status
 
 from arms_bt.executive.execute import Executor
 from arms_bt.executive.worlds import PhysicalWorld
+from arms_bt.observe.report import comparable
 from arms_bt.session import Request, Session
 
 TASK = Path(__file__).resolve().parents[1] / "tasks" / "pick_place.task"
@@ -54,12 +56,11 @@ def test_opening_the_fingers_mid_carry_drops_the_block():
 
 
 @pytest.mark.parametrize("seed", [4])
-def test_same_seed_same_choices(seed):
-    from arms_bt.observe.report import comparable
-
+def test_same_seed_same_choices_and_outcome(seed):
     reports = []
     for _ in range(2):
-        s = Session(Request(TASK, None, seed=seed, noise=0.003), "verify")
-        s.verify()
-        reports.append(comparable(__import__("json").loads(s.report.to_json())))
+        s = Session(Request(TASK, None, seed=seed, noise=0.003), "run")
+        s.run()
+        reports.append(comparable(json.loads(s.report.to_json())))
     assert reports[0] == reports[1]
+    assert reports[0]["status"] == "success"
