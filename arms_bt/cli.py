@@ -41,6 +41,8 @@ def _parser() -> argparse.ArgumentParser:
         s.add_argument("--seed", type=int, default=0, help="seeds object placement, noise and planning (default 0)")
         s.add_argument("--noise", type=float, default=0.0, metavar="METRES", help="estimator's position noise per axis [m] (default 0)")
         s.add_argument("--report", type=Path, metavar="OUT.json", help="write the JSON report here")
+        s.add_argument("--rerun", type=Path, metavar="OUT.rrd", help="write a rerun recording here")
+        s.add_argument("--spawn", action="store_true", help="stream the recording to a live rerun viewer instead")
     return p
 
 
@@ -99,7 +101,7 @@ def _summary(report) -> None:  # noqa: ANN001 - a Report
 def _session(args: argparse.Namespace) -> int:
     from arms_bt.session import Request, Session
 
-    request = Request(args.file, args.task, args.seed, args.noise, args.report)
+    request = Request(args.file, args.task, args.seed, args.noise, args.report, args.rerun, args.spawn)
     session = Session(request, args.command)
     report = session.report
     try:
@@ -128,6 +130,7 @@ def _session(args: argparse.Namespace) -> int:
         print("arms-bt: interrupted; the arms hold where they are", file=sys.stderr)
         return EXIT_INTERRUPTED
     finally:
+        session.close()
         report.write(args.report)
 
 

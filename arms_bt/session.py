@@ -24,6 +24,8 @@ class Request:
     seed: int = 0
     noise: float = 0.0
     report: Path | None = None
+    rerun: Path | None = None  # write a rerun recording here
+    spawn: bool = False  # or stream it to a live rerun viewer
 
 
 def load_task(path: Path, task: str | None):  # noqa: ANN201 - (Program, Task, scene path)
@@ -51,6 +53,7 @@ class Session:
         self.report = Report(self.task.name.text, str(request.path), command, request.seed, request.noise)
         self.sim = None
         self.executor = None
+        self.recorder = None
 
     def verify(self):  # noqa: ANN201 - (root, plan)
         from arms_bt.execution.estimator import Estimator
@@ -66,8 +69,17 @@ class Session:
         self.sim = Simulation(scene, self.request.seed)
         self.estimator = Estimator(self.sim, self.request.noise, self.request.seed)
         self.ctx = PlanningContext(scene, self.request.seed)
+        if self.request.rerun is not None or self.request.spawn:
+            from arms_bt.observe.recording import Recorder
+
+            self.recorder = Recorder(scene, self.request.rerun, self.request.spawn, name=f"{self.task.name.text}-seed{self.request.seed}")
+            self.recorder.log_tree(root, self.sim.time)
+            self.recorder.sample(self.sim.data)
+            self.sim.observers.append(self.recorder.sample)
         w0 = self.estimator.estimate()
         plan = Verifier(self.ctx).verify(root, w0)
+        if self.recorder is not None:
+            self.recorder.log_plan(plan, self._site_positions, self.sim.time)
         self.report.timings["verify"] = round(time.perf_counter() - t0, 4)
         self.report.add_plan(plan)
         if plan.final is None:
@@ -78,6 +90,16 @@ class Session:
         self.report.status = "success"
         return root, plan
 
+    def _site_positions(self, step):  # noqa: ANN001, ANN202 - BehStep -> (N, 3)
+        ik, qpos = self.ctx.ik[step.arm], self.ctx.qpos(step.before)
+        return [ik.fk(q, qpos)[:3, 3] for q in step.path.q[::10]] + [ik.fk(step.path.q[-1], qpos)[:3, 3]]
+
+    def close(self) -> None:
+        """Flush and close the recording, if any (also after a failure or an interrupt)."""
+        if self.recorder is not None:
+            self.recorder.close()
+            self.recorder = None
+
     def run(self) -> None:
         from arms_bt.executive.execute import Executor, tick_to_end
         from arms_bt.executive.success import check_placed
@@ -86,7 +108,8 @@ class Session:
         root, plan = self.verify()
         self.report.status = "failure"
         t0 = time.perf_counter()
-        self.executor = Executor(self.ctx, plan, PhysicalWorld(self.sim, self.estimator))
+        self.executor = Executor(self.ctx, plan, PhysicalWorld(self.sim, self.estimator),
+                                 on_event=self.recorder.log_event if self.recorder else None)
         try:
             status = tick_to_end(root, self.executor)
         finally:

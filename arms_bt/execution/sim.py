@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
@@ -21,6 +23,7 @@ class Simulation:
         self.data = mujoco.MjData(self.model)
         self.seed = seed
         self.steps = 0
+        self.observers: list[Callable[[mujoco.MjData], None]] = []  # called after every step() (a recorder)
         self._place_seeded(np.random.default_rng(seed))
         for arm in scene.arms.values():
             self.data.qpos[arm.qpos_adr] = scene.home
@@ -50,6 +53,8 @@ class Simulation:
     def step(self, n: int = 1) -> None:
         mujoco.mj_step(self.model, self.data, nstep=n)
         self.steps += n
+        for observe in self.observers:
+            observe(self.data)
 
     def run(self, seconds: float) -> None:
         self.step(max(1, int(round(seconds / self.model.opt.timestep))))

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from arms_bt.executive.context import PlanningContext
-from arms_bt.executive.plan import IN_COLLISION, NO_IK, NO_PATH, NOT_HELD, ManipulationSetResult, Member
+from arms_bt.executive.plan import IN_COLLISION, NO_IK, NO_PATH, NOT_HELD, ManipulationSetResult, Member, Tried
 from arms_bt.manipulation.behaviours import REGISTRY
 from arms_bt.manipulation.motions import motion_of
 from arms_bt.planning.timing import Trajectory, time_path
@@ -36,6 +36,7 @@ def generate_manipulation_set(
     q_now = world.arms[arm]
     counts: Counter[str] = Counter()
     members = []
+    rejected: list[Tried] = []
     held = world.grasp_of(arm)
     if REGISTRY[behaviour].kind == "place" and (held is None or held.object != objects[0]):
         counts[NOT_HELD] += 1
@@ -50,19 +51,22 @@ def generate_manipulation_set(
         pre = ik.solve(poses.pre, q_now, qpos, restarts=IK_RESTARTS, rng=ctx.rng)
         if not pre.success:
             counts[NO_IK] += 1
+            rejected.append(Tried(c.id, arm, poses.pre, NO_IK))
             continue
         contact = ik.solve(poses.contact, pre.q, qpos)
         after = ik.solve(poses.after, contact.q, qpos) if contact.success else contact
         if not (contact.success and after.success) or _jump(pre.q, contact.q) > MAX_JUMP or _jump(contact.q, after.q) > MAX_JUMP:
             counts[NO_IK] += 1
+            rejected.append(Tried(c.id, arm, poses.pre, NO_IK))
             continue
         if not free.valid(pre.q) or not all(touching.valid(q) for q in _between(pre.q, contact.q, after.q)):
             counts[IN_COLLISION] += 1
+            rejected.append(Tried(c.id, arm, poses.pre, IN_COLLISION))
             continue
         cost = float(np.linalg.norm(pre.q - q_now))
         members.append(Member(c.id, c.rank, arm, poses, pre.q, contact.q, after.q, cost))
     key = (lambda m: (m.cost, m.rank)) if motion.rank_by_motion else (lambda m: (m.rank, m.cost))
-    return ManipulationSetResult(tuple(sorted(members, key=key)), counts)
+    return ManipulationSetResult(tuple(sorted(members, key=key)), counts, tuple(rejected))
 
 
 def _jump(a: np.ndarray, b: np.ndarray) -> float:

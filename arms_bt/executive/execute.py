@@ -8,7 +8,7 @@ re-verified from W_est with a fresh manipulation set and plan.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,7 +18,7 @@ from py_trees.common import Status
 from arms_bt.executive.atomic import CONTROL_DT
 from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.plan import BehStep, Failure, Plan
-from arms_bt.executive.tree import BehSeq
+from arms_bt.executive.tree import BehSeq, node_path
 from arms_bt.executive.verify import Verifier
 from arms_bt.executive.worlds import PhysicalWorld
 from arms_bt.manipulation.behaviours import REGISTRY
@@ -44,12 +44,15 @@ class Executor:
     events: list[Event] = field(default_factory=list)
     failure: Failure | None = None
     attempted: set[str] = field(default_factory=set)
+    on_event: Callable[[float, str, str], None] | None = None  # (sim time, node, message), e.g. a recorder
 
     def __post_init__(self) -> None:
         self.steps = dict(self.plan.steps)
 
     def log(self, node: str, message: str) -> None:
         self.events.append(Event(self.world.sim.time, node, message))
+        if self.on_event is not None:
+            self.on_event(self.world.sim.time, node, message)
 
     def estimate(self):  # noqa: ANN201 - a WorldState
         return self.world.estimate()
@@ -122,7 +125,7 @@ def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_tick
 
     def record(t: py_trees.trees.BehaviourTree) -> None:
         for node in t.root.iterate():
-            node_id = getattr(node, "node_id", None) or f"{getattr(node.parent, 'node_id', '?')}/{node.name}"
+            node_id = node_path(node)
             if last.get(node_id) != node.status:
                 last[node_id] = node.status
                 if node.status != Status.INVALID:

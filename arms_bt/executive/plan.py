@@ -17,6 +17,7 @@ IN_COLLISION = "in collision"
 NO_PATH = "no path within budget"
 EMPTY_SET = "empty manipulation set"
 NOT_HELD = "object not held by this arm"
+PLANNED = "planned"
 
 
 @dataclass(frozen=True)
@@ -34,9 +35,20 @@ class Member:
 
 
 @dataclass(frozen=True)
+class Tried:
+    """A candidate that verification looked at, and what became of it."""
+
+    candidate: str
+    arm: str
+    T_world_pre: NDArray[np.float64]  # the pre-pose of the tool site, (4, 4)
+    outcome: str  # NO_IK, IN_COLLISION, NO_PATH or PLANNED (a path was found; the plan's step says which was kept)
+
+
+@dataclass(frozen=True)
 class ManipulationSetResult:
     members: tuple[Member, ...]
     counts: Counter[str]  # candidates rejected per reason
+    rejected: tuple[Tried, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -83,4 +95,5 @@ class Plan:
     steps: dict[str, BehStep] = field(default_factory=dict)
     routes: dict[str, str] = field(default_factory=dict)
     failures: list[Failure] = field(default_factory=list)  # per node that failed last, in search order
+    tried: dict[str, list[Tried]] = field(default_factory=dict)  # per beh node, every candidate looked at
     final: WorldState | None = None

@@ -86,6 +86,14 @@ def compile_task(task: a.Task) -> TaskRoot:
     return root
 
 
+def node_path(node: py_trees.behaviour.Behaviour) -> str:
+    """The node's id: its ``node_id`` for compiled nodes, the parent's id and its name for atomic leaves."""
+    own = getattr(node, "node_id", None)
+    if own:
+        return own
+    return f"{node_path(node.parent)}/{node.name}" if node.parent is not None else node.name
+
+
 def _unique_id(parent: py_trees.behaviour.Behaviour, name: str) -> str:
     siblings = [c for c in parent.children]
     same = [c for c in siblings if getattr(c, "node_id", None) and _label(c) == name]

@@ -20,7 +20,7 @@ import py_trees
 
 from arms_bt.executive.atomic import generate_manipulation_set, plan_arm_to_pose
 from arms_bt.executive.context import PlanningContext
-from arms_bt.executive.plan import EMPTY_SET, NO_PATH, BehStep, Failure, Plan
+from arms_bt.executive.plan import EMPTY_SET, IN_COLLISION, NO_PATH, PLANNED, BehStep, Failure, Plan, Tried
 from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq
 from arms_bt.executive.worlds import ModelWorld
 from arms_bt.manipulation.behaviours import REGISTRY
@@ -37,11 +37,13 @@ class Verifier:
     def __init__(self, ctx: PlanningContext) -> None:
         self.ctx = ctx
         self.failures: dict[str, Failure] = {}
+        self.tried: dict[str, list[Tried]] = {}
 
     def verify(self, root: py_trees.behaviour.Behaviour, world: WorldState) -> Plan:
         plan = Plan()
         solution = next(self._solve(root, world), None)
         plan.failures = list(self.failures.values())
+        plan.tried = self.tried
         if solution is not None:
             final, steps, routes = solution
             plan.steps = {s.node: s for s in steps}
@@ -98,11 +100,16 @@ class Verifier:
             t0 = time.perf_counter()
             result = generate_manipulation_set(self.ctx, world, beh.behaviour, beh.objects, arm, opts.max_candidates)
             counts.update(result.counts)
+            tried = self.tried.setdefault(beh.node_id, [])
+            tried.extend(result.rejected)
             for member in result.members:
                 planned = plan_arm_to_pose(self.ctx, world, member, timeout=opts.timeout)
                 if planned.trajectory is None or planned.waypoints is None:
-                    counts[planned.reason if planned.reason == NO_PATH else "in collision"] += 1
+                    reason = NO_PATH if planned.reason == NO_PATH else IN_COLLISION
+                    counts[reason] += 1
+                    tried.append(Tried(member.candidate, arm, member.poses.pre, reason))
                     continue
+                tried.append(Tried(member.candidate, arm, member.poses.pre, PLANNED))
                 model = ModelWorld(self.ctx, world)
                 for _ in model.move_arm(arm, planned.trajectory):
                     pass

@@ -1,0 +1,178 @@
+"""A rerun recording of a verification or a run.
+
+Entity paths: ``world/robot/<body>/<geom>`` and ``world/objects/<object>/<geom>``
+(collision shapes, logged once, under body transforms logged over time),
+``plan/<node>/path`` (the hand's positions along each planned path),
+``plan/<node>/candidates`` (the pre-poses verification tried, coloured by
+outcome), ``tree/graph`` (the compiled tree, nodes coloured by status) and
+``tree/log`` (every status change). Everything is on the ``sim`` timeline
+(simulation seconds).
+
+Body poses are sampled into NumPy buffers while the simulation steps and sent
+in columns (``rr.send_columns``) at each flush, so recording costs little
+wall time; ``close()`` flushes, so an interrupted run still leaves a file
+that ends where the run stopped.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import py_trees
+import rerun as rr
+import rerun.blueprint as rrb
+
+from arms_bt.executive.plan import IN_COLLISION, NO_IK, NO_PATH, Plan
+from arms_bt.executive.tree import node_path
+from arms_bt.scene.model import SceneModel
+
+TIMELINE = "sim"
+SAMPLE_PERIOD = 0.02  # [s] body poses are recorded at 50 Hz of simulated time
+OUTCOME_COLOURS = {
+    "chosen": (40, 200, 80), "planned": (120, 160, 255), NO_IK: (230, 60, 60),
+    IN_COLLISION: (240, 160, 30), NO_PATH: (170, 80, 220),
+}
+STATUS_COLOURS = {"SUCCESS": (40, 200, 80), "FAILURE": (230, 60, 60), "RUNNING": (240, 200, 40), "INVALID": (160, 160, 160)}
+GEOM_COLOUR = (190, 190, 205)
+
+
+def blueprint() -> rrb.Blueprint:
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(name="scene", origin="/", contents=["world/**", "plan/**"]),
+            rrb.Vertical(rrb.GraphView(name="tree", origin="tree/graph"), rrb.TextLogView(name="log", origin="tree/log")),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
+class Recorder:
+    def __init__(self, scene: SceneModel, path: Path | None = None, spawn: bool = False, name: str = "arms-bt") -> None:
+        self.scene = scene
+        self.rec = rr.RecordingStream("arms-bt", recording_id=name)
+        if spawn:
+            self.rec.spawn()
+        elif path is not None:
+            self.rec.save(str(path))
+        self.rec.send_blueprint(blueprint())
+        m = scene.model
+        self._bodies = sorted({int(m.geom_bodyid[g]) for g in range(m.ngeom)} - {0})
+        self._paths = {b: self._body_path(b) for b in self._bodies}
+        self._times: list[float] = []
+        self._pos: list[np.ndarray] = []
+        self._quat: list[np.ndarray] = []
+        self._next_sample = 0.0
+        self._node_ids: list[str] = []
+        self._status: dict[str, str] = {}
+        self._log_shapes()
+
+    def _body_path(self, b: int) -> str:
+        name = mujoco.mj_id2name(self.scene.model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
+        if name in self.scene.objects:
+            return f"world/objects/{name}"
+        return f"world/robot/{name}"
+
+    def _log_shapes(self) -> None:
+        m = self.scene.model
+        G = mujoco.mjtGeom
+        for g in range(m.ngeom):
+            b = int(m.geom_bodyid[g])
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
+            base = self._paths.get(b, "world/static")
+            path = f"{base}/{name.split('/')[-1]}"
+            t, size = int(m.geom_type[g]), m.geom_size[g]
+            colour = tuple(int(255 * c) for c in m.geom_rgba[g][:3])
+            self.rec.log(path, rr.Transform3D(translation=m.geom_pos[g], quaternion=_xyzw(m.geom_quat[g])), static=True)
+            if t == G.mjGEOM_BOX:
+                shape = rr.Boxes3D(half_sizes=[size], colors=[colour])
+            elif t == G.mjGEOM_CAPSULE:
+                shape = rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], translations=[[0, 0, -size[1]]], colors=[colour])
+            elif t == G.mjGEOM_CYLINDER:
+                shape = rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=[colour])
+            elif t == G.mjGEOM_SPHERE:
+                shape = rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], colors=[colour])
+            elif t == G.mjGEOM_PLANE:
+                shape = rr.Boxes3D(half_sizes=[[size[0], size[1], 0.001]], colors=[colour])
+            else:
+                continue
+            self.rec.log(path, shape, static=True)
+
+    def sample(self, data: mujoco.MjData) -> None:
+        """Buffer the body poses if a sample period has passed (called after physics steps)."""
+        if data.time + 1e-9 < self._next_sample:
+            return
+        self._next_sample = data.time + SAMPLE_PERIOD
+        self._times.append(float(data.time))
+        self._pos.append(data.xpos[self._bodies].copy())
+        self._quat.append(data.xquat[self._bodies].copy())
+
+    def flush(self) -> None:
+        if not self._times:
+            return
+        times = np.array(self._times)
+        pos, quat = np.array(self._pos), np.array(self._quat)
+        for k, b in enumerate(self._bodies):
+            self.rec.send_columns(
+                self._paths[b], indexes=[rr.TimeColumn(TIMELINE, duration=times)],
+                columns=rr.Transform3D.columns(translation=pos[:, k], quaternion=quat[:, k][:, [1, 2, 3, 0]]),
+            )
+        self._times, self._pos, self._quat = [], [], []
+
+    def log_tree(self, root: py_trees.behaviour.Behaviour, time: float = 0.0) -> None:
+        self.rec.set_time(TIMELINE, duration=time)
+        nodes, labels, edges = [], [], []
+        for node in root.iterate():
+            nid = node_path(node)
+            nodes.append(nid)
+            labels.append(node.name)
+            if node.parent is not None:
+                edges.append((node_path(node.parent), nid))
+        self._node_ids, self._labels = nodes, labels
+        self._status = {n: "INVALID" for n in nodes}
+        self.rec.log("tree/graph", rr.GraphNodes(nodes, labels=labels, colors=self._colours()), rr.GraphEdges(edges, graph_type="directed"))
+
+    def _colours(self) -> list[tuple[int, int, int]]:
+        return [STATUS_COLOURS[self._status.get(n, "INVALID")] for n in self._node_ids]
+
+    def log_event(self, time: float, node: str, message: str) -> None:
+        self.rec.set_time(TIMELINE, duration=time)
+        status = message.split(":")[0].strip()
+        level = "ERROR" if status == "FAILURE" else "INFO"
+        self.rec.log("tree/log", rr.TextLog(f"{node}: {message}", level=level))
+        if node in self._status and status in STATUS_COLOURS:
+            self._status[node] = status
+            self.rec.log("tree/graph", rr.GraphNodes(self._node_ids, labels=self._labels, colors=self._colours()))
+
+    def log_plan(self, plan: Plan, site_positions, time: float) -> None:  # noqa: ANN001 - callable(step) -> (N, 3)
+        """Each step's path as a line through the hand's positions, and the candidates tried."""
+        self.rec.set_time(TIMELINE, duration=time)
+        for node, step in plan.steps.items():
+            self.rec.log(f"{_plan_path(node)}/path", rr.LineStrips3D([site_positions(step)], radii=[0.004], colors=[(40, 200, 80)], labels=[f"{step.arm}: {step.member.candidate}"]))
+        for node, tried in plan.tried.items():
+            chosen = plan.steps.get(node)
+            outcomes = ["chosen" if chosen and (t.candidate, t.arm) == (chosen.member.candidate, chosen.arm) else t.outcome for t in tried]
+            if not tried:
+                continue
+            origins = np.array([t.T_world_pre[:3, 3] for t in tried])
+            vectors = np.array([t.T_world_pre[:3, 2] * 0.05 for t in tried])
+            self.rec.log(f"{_plan_path(node)}/candidates", rr.Arrows3D(
+                origins=origins, vectors=vectors, radii=0.003,
+                colors=[OUTCOME_COLOURS.get(o, (200, 200, 200)) for o in outcomes],
+                labels=[f"{t.arm} {t.candidate}: {o}" for t, o in zip(tried, outcomes)]))
+
+    def close(self) -> None:
+        self.flush()
+        self.rec.flush()
+        self.rec.disconnect()
+
+
+def _plan_path(node: str) -> str:
+    """``plan/<node id>`` with each part of the node's id escaped for rerun (ids hold spaces, commas)."""
+    return "plan/" + "/".join(rr.escape_entity_path_part(p) for p in node.split("/"))
+
+
+def _xyzw(wxyz: np.ndarray) -> list[float]:
+    return [float(wxyz[1]), float(wxyz[2]), float(wxyz[3]), float(wxyz[0])]

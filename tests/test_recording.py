@@ -1,0 +1,62 @@
+"""rerun recordings: the entity paths, the tree graph, a planned path; also after an interrupt."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from arms_bt.cli import main
+
+TASK = Path(__file__).resolve().parents[1] / "tasks" / "pick_place.task"
+RERUN = shutil.which("rerun") or str(Path(sys.executable).parent / "rerun")
+
+
+def _entities(rrd: Path) -> str:
+    verify = subprocess.run([RERUN, "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stderr
+    printed = subprocess.run([RERUN, "rrd", "print", str(rrd)], capture_output=True, text=True)
+    assert printed.returncode == 0, printed.stderr
+    return printed.stdout
+
+
+def test_run_recording_holds_scene_plan_and_tree(tmp_path):
+    rrd = tmp_path / "run.rrd"
+    assert main(["run", str(TASK), "--rerun", str(rrd)]) == 0
+    text = _entities(rrd)
+    for entity in ("/world/robot/left/link3/upper_arm", "/world/robot/right/link7/palm", "/world/objects/block/block",
+                   "/world/objects/tray/tray_floor", "/plan/pick_place/linked/power_grasp\\(block\\)/path",
+                   "/plan/pick_place/linked/power_grasp\\(block\\)/candidates", "/tree/graph", "/tree/log"):
+        assert entity in text, entity
+    assert "GraphEdges:edges" in text and "LineStrips3D:strips" in text and "Capsules3D:radii" in text
+
+
+def test_interrupted_run_leaves_a_valid_recording(tmp_path, monkeypatch):
+    from arms_bt.executive import worlds
+
+    real = worlds.PhysicalWorld.grip
+    calls = []
+
+    def grip_then_interrupt(self, arm, travel):
+        calls.append(arm)
+        if len(calls) == 2:  # the place's release: Ctrl-C mid-task
+            raise KeyboardInterrupt
+        yield from real(self, arm, travel)
+
+    monkeypatch.setattr(worlds.PhysicalWorld, "grip", grip_then_interrupt)
+    rrd, report = tmp_path / "cut.rrd", tmp_path / "cut.json"
+    assert main(["run", str(TASK), "--rerun", str(rrd), "--report", str(report)]) == 130
+    assert json.loads(report.read_text())["status"] == "interrupted"
+    text = _entities(rrd)
+    assert "/world/objects/block" in text and "/tree/log" in text
+
+
+@pytest.mark.parametrize("command", ["verify"])
+def test_verify_records_the_candidates(tmp_path, command):
+    rrd = tmp_path / "v.rrd"
+    assert main([command, str(TASK), "--seed", "2", "--rerun", str(rrd)]) == 0
+    assert "candidates" in _entities(rrd)
