@@ -30,7 +30,8 @@ def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="arms-bt", description="Behaviour-tree executive for two-armed manipulation.")
     p.add_argument("--version", action="version", version=f"arms-bt {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    c = sub.add_parser("check", help="check task files without loading physics", description="Check .task files: syntax, scene, objects, arms, behaviours, options.")
+    c = sub.add_parser("check", help="check task files without loading physics",
+                       description="Check .task files: syntax, scene, objects, arms, behaviours, options.")
     c.add_argument("files", nargs="+", type=Path, metavar="FILE")
     c.add_argument("--format", choices=("text", "json"), default="text", help="json: one JSON list of diagnostics on stdout")
     for name, text in (("verify", "verify a task kinematically on the model world (moves no arm)"),

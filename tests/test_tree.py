@@ -58,7 +58,7 @@ task t {
     behs = [n for n in root.iterate() if isinstance(n, BehSeq)]
     assert [b.arm for b in behs] == ["left", "left", "right", "right"]
     assert all(b.options.timeout == 0.5 for b in behs)
-    assert len({getattr(n, "node_id") for n in root.iterate() if hasattr(n, "node_id")}) == len(
+    assert len({n.node_id for n in root.iterate() if hasattr(n, "node_id")}) == len(
         [n for n in root.iterate() if hasattr(n, "node_id")])
     # A plain py_trees tree: without an executor the first leaf raises, so tick only the shape visitors.
     assert "route left_first" in py_trees.display.unicode_tree(root)

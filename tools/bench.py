@@ -113,23 +113,52 @@ def bench_ik(scene: SceneModel, n: int) -> None:
     print(f"  success {ok / n * 100:.1f}%  median {np.median(times) * 1e3:.2f} ms  p95 {np.percentile(times, 95) * 1e3:.2f} ms")
 
 
+def _run_once(seed: int, rrd: Path | None) -> tuple[dict, float, int]:
+    """One `arms-bt run` in a fresh process: (report, whole wall time [s], peak RSS [KiB])."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "r.json"
+        args = ["run", str(ROOT / "tasks" / "pick_place.task"), "--seed", str(seed), "--noise", "0.003", "--report", str(out)]
+        if rrd is not None:
+            args += ["--rerun", str(rrd)]
+        cmd = [sys.executable, "-c",
+               "import resource,sys; from arms_bt.cli import main; rc=main(sys.argv[1:]); "
+               "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); sys.exit(rc)", *args]
+        t0 = time.perf_counter()
+        p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+        wall = time.perf_counter() - t0
+        rss = next((int(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("MAXRSS")), 0)
+        return json.loads(out.read_text()), wall, rss
+
+
 def bench_pick_place(seeds: list[int]) -> None:
-    print("pick_place (arms-bt run, --noise 0.003), one process per seed:")
+    if not seeds:
+        return
+    print("pick_place (arms-bt run --noise 0.003), one process per run, recording off then on:")
+    walls: dict[bool, list[float]] = {False: [], True: []}
+    executes: dict[bool, list[float]] = {False: [], True: []}
+    processes: dict[bool, list[float]] = {False: [], True: []}
+    sizes = []
     for seed in seeds:
         with tempfile.TemporaryDirectory() as tmp:
-            out = Path(tmp) / "r.json"
-            cmd = [sys.executable, "-c",
-                   "import resource,sys; from arms_bt.cli import main; rc=main(sys.argv[1:]); "
-                   "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); sys.exit(rc)",
-                   "run", str(ROOT / "tasks" / "pick_place.task"), "--seed", str(seed), "--noise", "0.003", "--report", str(out)]
-            t0 = time.perf_counter()
-            p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
-            wall = time.perf_counter() - t0
-            rss = next((int(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("MAXRSS")), 0)
-            r = json.loads(out.read_text())
-            rtf = r["simulated_time"] / r["timings"]["execute"] if r["timings"].get("execute") else float("nan")
-            print(f"  seed {seed:2d}: {r['status']:8s} verify {r['timings']['verify']:.2f} s  execute {r['timings'].get('execute', 0):.2f} s "
-                  f"for {r['simulated_time']:.1f} s simulated (real-time factor {rtf:5.1f})  whole process {wall:.1f} s  peak memory {rss / 1024:.0f} MiB")
+            rrd = Path(tmp) / "run.rrd"
+            for recording in (False, True):
+                r, wall, rss = _run_once(seed, rrd if recording else None)
+                t = r["timings"]
+                walls[recording].append(t["verify"] + t.get("execute", 0.0))
+                executes[recording].append(t.get("execute", 0.0))
+                processes[recording].append(wall)
+                rtf = r["simulated_time"] / t["execute"] if t.get("execute") else float("nan")
+                tag = "rec on " if recording else "rec off"
+                print(f"  seed {seed:2d} {tag}: {r['status']:8s} verify {t['verify']:.2f} s  execute {t.get('execute', 0):.2f} s "
+                      f"for {r['simulated_time']:.1f} s simulated (real-time factor {rtf:5.1f})  "
+                      f"process {wall:.1f} s  peak memory {rss / 1024:.0f} MiB")
+                if recording:
+                    sizes.append(rrd.stat().st_size / max(r["simulated_time"], 1e-9))
+    phases = (("whole process", processes), ("verify+execute (includes importing rerun-sdk)", walls), ("execute", executes))
+    for label, values in phases:
+        off, on = np.median(values[False]), np.median(values[True])
+        print(f"  {label} median: off {off:.2f} s, on {on:.2f} s, ratio on/off {on / off:.2f}")
+    print(f"  .rrd size {np.median(sizes) / 1024:.0f} KiB per simulated second")
 
 
 def main() -> None:

@@ -90,7 +90,7 @@ class _Layout:
                 self.closers[stack.pop()] = line
 
     def _close_line(self, node: object) -> int:
-        span: a.Span = getattr(node, "span")
+        span: a.Span = node.span
         i = bisect.bisect_left(self.openers, span.start)
         return self.closers.get(self.openers[i], span.end_line) if i < len(self.openers) else span.end_line
 
@@ -111,7 +111,7 @@ class _Layout:
                 continue
             stmt = node
             text = _simple(stmt)  # type: ignore[arg-type]
-            span: a.Span = getattr(stmt, "span")
+            span: a.Span = stmt.span
             if text is not None:
                 self.lines.append(_Line(depth, text, span.line))
                 continue

@@ -25,7 +25,7 @@ from lark.parsers.lalr_interactive_parser import InteractiveParser
 from arms_bt.dsl import ast as a
 from arms_bt.dsl import syntax
 from arms_bt.dsl.braces import BraceScan, scan_braces
-from arms_bt.dsl.diagnostics import Diagnostic, LineIndex, did_you_mean, sort_diagnostics
+from arms_bt.dsl.diagnostics import Diagnostic, LineIndex, sort_diagnostics
 from arms_bt.errors import InputError
 
 __all__ = ["ParseResult", "get_parser", "parse", "parse_source"]

@@ -98,8 +98,8 @@ class ArmIK:
         cfg = self._config
         cfg.update(q)
         pos_err = rot_err = np.inf
-        it = 0
-        for it in range(1, self.max_iterations + 1):
+        iterations = 0
+        for iterations in range(1, self.max_iterations + 1):  # noqa: B007 - the count is reported
             try:
                 v = mink.solve_ik(
                     cfg, [self._task], dt=1.0, solver="daqp", damping=1e-3,
@@ -116,7 +116,7 @@ class ArmIK:
         q_arm = cfg.q[self.arm.qpos_adr].copy()
         ok = pos_err < POSITION_TOL and rot_err < ORIENTATION_TOL
         ok = ok and bool(np.all(q_arm >= self.arm.lower - 1e-6) and np.all(q_arm <= self.arm.upper + 1e-6))
-        return IKResult(ok, q_arm, pos_err, rot_err, it, attempt)
+        return IKResult(ok, q_arm, pos_err, rot_err, iterations, attempt)
 
     def _site_pose(self, cfg: mink.Configuration) -> Mat4:
         d = cfg.data

@@ -150,7 +150,8 @@ class Recorder:
         """Each step's path as a line through the hand's positions, and the candidates tried."""
         self.rec.set_time(TIMELINE, duration=time)
         for node, step in plan.steps.items():
-            self.rec.log(f"{_plan_path(node)}/path", rr.LineStrips3D([site_positions(step)], radii=[0.004], colors=[(40, 200, 80)], labels=[f"{step.arm}: {step.member.candidate}"]))
+            strip = rr.LineStrips3D([site_positions(step)], radii=[0.004], colors=[(40, 200, 80)], labels=[f"{step.arm}: {step.member.candidate}"])
+            self.rec.log(f"{_plan_path(node)}/path", strip)
         for node, tried in plan.tried.items():
             chosen = plan.steps.get(node)
             outcomes = ["chosen" if chosen and (t.candidate, t.arm) == (chosen.member.candidate, chosen.arm) else t.outcome for t in tried]

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import os
 
+from dsl_support import TASK_PATH
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.lark import from_lark
-
-from dsl_support import TASK_PATH
 
 from arms_bt.dsl import check_source, expand_task, format_program, parse_source
 from arms_bt.dsl.parser import get_parser
