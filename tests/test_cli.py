@@ -118,3 +118,16 @@ def test_internal_error_is_one_line(monkeypatch, capsys):
     assert main(["verify", str(TASK)]) == 3
     err = capsys.readouterr().err
     assert err.strip() == "arms-bt: internal error: ZeroDivisionError: division by zero"
+
+
+def test_far_left_block_only_the_left_arm_reaches(tmp_path, capsys):
+    seed = "8"  # the block lies at y = 0.60 m, beyond the right arm's reach
+    report = tmp_path / "r.json"
+    assert main(["verify", str(TASK), "--seed", seed, "--report", str(report)]) == 0
+    assert {b["arm"] for b in json.loads(report.read_text())["behaviours"]} == {"left"}
+    forced = tmp_path / "right.task"
+    forced.write_text('scene "tabletop"\ntask t {\n    linked {\n        beh power_grasp(block) arm right\n        beh place(block, tray)\n    }\n}\n')
+    assert main(["verify", str(forced), "--seed", seed, "--report", str(report)]) == 1
+    failure = json.loads(report.read_text())["failure"]
+    assert failure["node"] == "t/linked/power_grasp(block) arm right"
+    assert failure["counts"].get("no IK", 0) + failure["counts"].get("in collision", 0) == 8

@@ -13,7 +13,7 @@ Python stack.
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -152,6 +152,10 @@ def _program(items: Iterable[Any], source: str, path: Path) -> a.Program:
     )
 
 
+class _TooMany(Exception):
+    """Raised to stop parsing once enough syntax errors have been reported."""
+
+
 class _Recovering:
     """One parse with error recovery (see the module docstring)."""
 
@@ -178,8 +182,15 @@ class _Recovering:
         window = 1 if self.last_score >= _LOOKAHEAD else _QUIET_AFTER_ERROR
         quiet = self.count - self.last_error <= window
         self.last_error = self.count
-        if not quiet and len(self.diags) < _MAX_SYNTAX_ERRORS:
-            self.diags.append(diag)
+        if quiet:
+            return
+        if len(self.diags) >= _MAX_SYNTAX_ERRORS:
+            self.diags.append(Diagnostic(
+                diag.path, diag.span, "error", "E001",
+                f"too many syntax errors ({_MAX_SYNTAX_ERRORS}); the rest of the file is not checked",
+            ))
+            raise _TooMany
+        self.diags.append(diag)
 
     @staticmethod
     def _fork(ip: InteractiveParser) -> InteractiveParser:
@@ -227,20 +238,25 @@ class _Recovering:
         terminals = [t for t in ip.choices() if t.isupper() and t != "$END"]
         return sorted(terminals, key=lambda t: syntax.REPAIR_ORDER.get(t, 99))
 
-    def _candidates(self, ip: InteractiveParser, token: Token) -> list[list[Token]]:
-        """Repairs to try, in order of preference: insert one, delete, replace, insert two."""
+    def _candidates(self, ip: InteractiveParser, token: Token) -> Iterator[tuple[list[Token], int]]:
+        """Repairs ``(tokens to feed, tokens to skip)`` in order of preference.
+
+        Insert one token, delete this one, delete it and the next, replace it,
+        insert two.
+        """
         terminals = self._terminals(ip)
-        inserts = [[self._token(t, token), token] for t in terminals]
-        replaces = [[self._token(t, token)] for t in terminals]
-        pairs: list[list[Token]] = []
+        yield from (([self._token(t, token), token], 0) for t in terminals)
+        yield [], 0
+        yield [], 1
+        yield from (([self._token(t, token)], 0) for t in terminals)
         for first in terminals:
             after = self._fork(ip)
             try:
                 after.feed_token(self._token(first, token))
             except UnexpectedInput:
                 continue
-            pairs += [[self._token(first, token), self._token(t, token), token] for t in self._terminals(after)]
-        return [*inserts, [], *replaces, *pairs]
+            for t in self._terminals(after):
+                yield [self._token(first, token), self._token(t, token), token], 0
 
     def _recover_token(self, ip: InteractiveParser, error: UnexpectedToken) -> None:
         token = error.token
@@ -252,13 +268,14 @@ class _Recovering:
             self.count -= 1
             return
         self._report(syntax.describe_error(self, ip, token, error.expected))
-        best, best_score, best_skip = [], -1, 0
-        for feed in self._candidates(ip, token):
-            score = self._score(ip, feed)
+        best: list[Token] = []
+        best_score, best_skip = -1, 0
+        for feed, skip in self._candidates(ip, token):
+            score = self._score(ip, feed, skip)
             if score > best_score:
-                best, best_score = feed, score
-            if not feed and best_score < _LOOKAHEAD and self._score(ip, [], skip=1) > best_score:
-                best, best_score, best_skip = [], self._score(ip, [], skip=1), 1
+                best, best_score, best_skip = feed, score, skip
+                if score >= _LOOKAHEAD:
+                    break
         self.last_score = best_score
         if best_skip:
             self._skip(ip, best_skip)
@@ -301,6 +318,12 @@ class _Recovering:
 
     def run(self) -> Any:
         ip = get_parser().parse_interactive(self.source)
+        try:
+            return self._run(ip)
+        except _TooMany:
+            return self._salvage(ip)
+
+    def _run(self, ip: InteractiveParser) -> Any:
         while True:
             try:
                 for token in ip.iter_parse():

@@ -10,7 +10,8 @@
     <text name="arms_bt:movable" data="block"/>
     <!-- joint values [rad] both arms start from -->
     <numeric name="arms_bt:home" data="0 0.6 0 1.9 0 0.6 0"/>
-    <numeric name="arms_bt:seed_range:block" data="0.34 0.5 -0.42 0.42 -0.6 0.6"/>
+    <!-- x, y [m], yaw [rad]: beyond |y| = 0.5 only the arm on that side reaches the block -->
+    <numeric name="arms_bt:seed_range:block" data="0.32 0.5 -0.62 0.62 -0.6 0.6"/>
   </custom>
   <worldbody>
     <light pos="0.4 0 2.5" dir="0 0 -1" directional="true"/>
