@@ -64,3 +64,28 @@ def test_same_seed_same_choices_and_outcome(seed):
         reports.append(comparable(json.loads(s.report.to_json())))
     assert reports[0] == reports[1]
     assert reports[0]["status"] == "success"
+
+
+def test_unreachable_preferred_route_falls_to_the_next(tmp_path):
+    source = '''scene "tabletop"
+task t {
+    choose {
+        route right_hand { linked { beh power_grasp(block) arm right
+                                    beh place(block, tray) } }
+        route left_hand { linked { beh power_grasp(block) arm left
+                                   beh place(block, tray) } }
+    }
+}
+'''
+    task = tmp_path / "routes.task"
+    task.write_text(source)
+    session = Session(Request(task, None, seed=8, noise=0.003), "run")  # seed 8: only the left arm reaches
+    session.run()
+    r = session.report
+    assert r.status == "success"
+    assert r.routes == {"t/choose": "route left_hand"}
+    assert [b["arm"] for b in r.behaviours] == ["left", "left"]
+    assert any(f["node"] == "t/choose/route right_hand/linked/power_grasp(block) arm right" for f in r.route_failures)
+    skipped = [e for e in r.events if e["node"].startswith("t/choose/route right_hand") and "FAILURE" in e["message"]]
+    assert skipped and "not on the route that verification chose" in skipped[0]["message"]
+    assert r.final_check[0]["ok"]

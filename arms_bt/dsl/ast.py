@@ -12,7 +12,6 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Union
 
 __all__ = [
     "DURATION_UNITS",
@@ -39,7 +38,7 @@ __all__ = [
 ]
 
 KEYWORDS: frozenset[str] = frozenset(
-    "scene task define estimate beh arm seq linked choose route with".split()
+    ["scene", "task", "define", "estimate", "beh", "arm", "seq", "linked", "choose", "route", "with"]
 )
 
 DURATION_UNITS: dict[str, float] = {"s": 1.0, "ms": 1e-3}
@@ -184,8 +183,8 @@ class Expanded:
     span: Span
 
 
-Stmt = Union[Estimate, Beh, Seq, Linked, Choose, Route, Call, Expanded]
-Block = Union[Seq, Linked, Choose, Route, Expanded]
+Stmt = Estimate | Beh | Seq | Linked | Choose | Route | Call | Expanded
+Block = Seq | Linked | Choose | Route | Expanded
 
 
 @dataclass(frozen=True)

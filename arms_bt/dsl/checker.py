@@ -249,7 +249,7 @@ class _Checker:
             self.report("E021", call.span, f"`{name}` takes {len(wanted)} argument{'s' if len(wanted) != 1 else ''}"
                         f" ({', '.join(wanted)}), got {len(call.args)}")
         roles = self.info.roles.get(name, {})
-        for arg, param in zip(call.args, define.params):
+        for arg, param in zip(call.args, define.params, strict=False):
             role = roles.get(param.text)
             what = f" (argument `{param.text}` of `{name}`)"
             if role is None:

@@ -114,7 +114,7 @@ def analyse_defines(defines: Mapping[str, Define]) -> DefineInfo:
                 callee = defines.get(call.name.text)
                 if callee is None or id(call) in info.recursive:
                     continue
-                for arg, param in zip(call.args, callee.params):
+                for arg, param in zip(call.args, callee.params, strict=False):
                     wanted = info.roles[callee.name.text].get(param.text)
                     if arg.text in params and wanted is not None:
                         changed |= _use(info, name, info.roles[name], arg.text, wanted[0], arg.span)
@@ -133,7 +133,9 @@ def analyse_defines(defines: Mapping[str, Define]) -> DefineInfo:
     return info
 
 
-def _use(info: DefineInfo, define: str, roles: dict[str, tuple[Role, Span]], param: str, role: Role, span: Span) -> bool:
+def _use(
+    info: DefineInfo, define: str, roles: dict[str, tuple[Role, Span]], param: str, role: Role, span: Span
+) -> bool:
     known = roles.get(param)
     if known is None:
         roles[param] = (role, span)
@@ -143,7 +145,9 @@ def _use(info: DefineInfo, define: str, roles: dict[str, tuple[Role, Span]], par
     return False
 
 
-def _callees_first(graph: Mapping[str, set[str]], info: DefineInfo, calls: Mapping[str, list[tuple[Call, int]]]) -> list[str]:
+def _callees_first(
+    graph: Mapping[str, set[str]], info: DefineInfo, calls: Mapping[str, list[tuple[Call, int]]]
+) -> list[str]:
     """Defines ordered so that each comes after every define it calls (recursive calls ignored)."""
     edges = {
         name: {c.name.text for c, _ in cs if c.name.text in graph and id(c) not in info.recursive}

@@ -99,7 +99,7 @@ class _Expander:
                 f"{len(define.params)} arguments, got {len(call.args)}"
             )
         args = tuple(env.get(arg.text, arg) for arg in call.args)
-        inner = {param.text: arg for param, arg in zip(define.params, args)}
+        inner = {param.text: arg for param, arg in zip(define.params, args, strict=True)}
         label = f"{name}({', '.join(arg.text for arg in args)})"
         body = self.body(define.body, inner, (*stack, name), depth + 1)
         return a.Expanded(label, body, _options(call.options, env), call.span)

@@ -137,11 +137,12 @@ class _Layout:
         previous = ""
         for ln in self.lines:
             indent = ln.indent + 1 if ln.closing else ln.indent
-            entries = [(o, indent, t, False) for o, t in ln.leading] + [(ln.origin, ln.indent, ln.text, True)]
+            entries = [(o, indent, t, False) for o, t in ln.leading]
+            entries.append((ln.origin, ln.indent, ln.text, True))
             for n, (origin, level, text, code) in enumerate(entries):
-                if out and n == 0 and ln.item:
-                    out.append("")
-                elif out and not previous.endswith("{") and self._blank_before(origin) and not (code and ln.closing):
+                first_of_item = n == 0 and ln.item
+                kept_blank = not previous.endswith("{") and self._blank_before(origin) and not (code and ln.closing)
+                if out and (first_of_item or kept_blank):
                     out.append("")
                 suffix = "".join(f"  {c}" for c in ln.trailing) if code else ""
                 out.append(_INDENT * level + text + suffix)

@@ -308,7 +308,8 @@ class _Recovering:
     def _recover_chars(self, ip: InteractiveParser, error: UnexpectedCharacters) -> None:
         pos = error.pos_in_stream
         last = self.diags[-1] if self.diags else None
-        if last is not None and last.code == "E001" and last.span.end == pos and last.message.startswith("unexpected character"):
+        merge = last is not None and last.code == "E001" and last.span.end == pos
+        if last is not None and merge and last.message.startswith("unexpected character"):
             self.diags[-1] = syntax.bad_characters(self, last.span.start, pos + 1)
         else:
             self._report(syntax.bad_characters(self, pos, pos + 1))

@@ -112,9 +112,9 @@ def _got(token: Token) -> str:
 
 def _expected(types: set[str]) -> str:
     types = {t for t in types if t not in ("WS", "COMMENT")}
-    if _STATEMENT <= types:
+    if types >= _STATEMENT:
         types = (types - _STATEMENT) | {"STATEMENT"}
-    if _TOP <= types:
+    if types >= _TOP:
         types = (types - _TOP) | {"TOP"}
     words = {
         "STATEMENT": "a statement", "TOP": "`task`, `define`, `scene`", "NAME": "a name",
@@ -132,7 +132,7 @@ def acceptable(ip: InteractiveParser, fallback: set[str]) -> set[str]:
     """The terminals that ``ip`` can take next (``fallback`` if that cannot be worked out)."""
     try:
         names = {t for t in ip.accepts() if t.isupper()}
-    except Exception:  # noqa: BLE001 - a best effort; the raw expected set is still right
+    except Exception:
         names = set()
     return names or set(fallback)
 

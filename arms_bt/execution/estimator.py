@@ -1,7 +1,9 @@
 """ESTIMATE WORLD STATE on the real (simulated) world: W_est read from MuJoCo.
 
-Object positions get Gaussian noise of ``noise`` metres per axis, orientations
-a rotation whose axis-angle vector has ``10 * noise`` radians per axis; joint
+Movable objects' positions get Gaussian noise of ``noise`` metres per axis,
+their orientations a rotation whose axis-angle vector has ``10 * noise``
+radians per axis (fixed objects such as the table and the tray are known
+from the scene model); joint
 values are read exactly (encoders); the grasp state Gr comes from contacts: a
 hand holds an object when both of its finger pads touch it.
 """

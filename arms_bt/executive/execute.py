@@ -3,7 +3,12 @@
 Before each beh the estimator gives W_est; when it drifted from the W_model
 that verification predicted there by more than the node's tolerance (or the
 grasp state differs, or the beh is retried after a failure), the beh is
-re-verified from W_est with a fresh manipulation set and plan.
+re-verified from W_est with a fresh manipulation set and plan. Alternatives
+that verification did not choose fail at once, without moving, unless the
+chosen route failed during execution: then the Selector's next routes are
+tried from where the world now is, each beh re-verified from W_est as it
+comes (one at a time: a fallback route's linked members are not searched
+jointly yet).
 """
 
 from __future__ import annotations
@@ -18,12 +23,12 @@ from py_trees.common import Status
 from arms_bt.executive.atomic import CONTROL_DT
 from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.plan import BehStep, Failure, Plan
-from arms_bt.executive.tree import BehSeq, node_path
-from arms_bt.executive.verify import Verifier
+from arms_bt.executive.tree import BehSeq, ChooseNode, node_path
+from arms_bt.executive.verify import Verifier, unwrap
 from arms_bt.executive.worlds import PhysicalWorld
 from arms_bt.manipulation.behaviours import REGISTRY
 from arms_bt.planning.timing import time_path
-from arms_bt.world.state import drift
+from arms_bt.world.state import WorldState, drift
 
 START_TOL = 0.05  # [rad] an arm this far from a path's start gets a fresh plan
 
@@ -44,6 +49,7 @@ class Executor:
     events: list[Event] = field(default_factory=list)
     failure: Failure | None = None
     attempted: set[str] = field(default_factory=set)
+    fallback: set[str] = field(default_factory=set)  # chooses whose verified route failed during execution
     on_event: Callable[[float, str, str], None] | None = None  # (sim time, node, message), e.g. a recorder
 
     def __post_init__(self) -> None:
@@ -54,16 +60,18 @@ class Executor:
         if self.on_event is not None:
             self.on_event(self.world.sim.time, node, message)
 
-    def estimate(self):  # noqa: ANN201 - a WorldState
+    def estimate(self) -> WorldState:
         return self.world.estimate()
 
     def prepare(self, beh: BehSeq) -> tuple[bool, str]:
         """ESTIMATE WORLD STATE of a beh: re-plan it if W_est drifted from the prediction."""
-        w_est = self.world.estimate()
         step = self.steps.get(beh.node_id)
+        if step is None and not self._on_verified_route(beh):
+            return False, "not on the route that verification chose"
+        w_est = self.world.estimate()
         why = None
         if step is None:
-            why = "not verified on this route"
+            why = "falling back to this route"
         elif beh.node_id in self.attempted:
             why = "retry after a failure"
         else:
@@ -78,9 +86,30 @@ class Executor:
         found = next(verifier.beh_steps(beh, w_est), None)
         if found is None:
             self.failure = verifier.failures.get(beh.node_id)
+            self._fall_back(beh)
             return False, f"re-planning failed: {self.failure.reason if self.failure else 'no plan'}"
         self.steps[beh.node_id] = found[0]
         return True, f"re-planned: {why}"
+
+    def _on_verified_route(self, beh: BehSeq) -> bool:
+        """False inside an alternative that verification did not choose (unless the chosen one failed since)."""
+        node: py_trees.behaviour.Behaviour = beh
+        while node.parent is not None:
+            parent = node.parent
+            if isinstance(parent, ChooseNode) and parent.node_id not in self.fallback:
+                chosen = self.plan.routes.get(parent.node_id)
+                if chosen is not None and unwrap(node).name != chosen:
+                    return False
+            node = parent
+        return True
+
+    def _fall_back(self, beh: BehSeq) -> None:
+        """A beh failed during execution: every enclosing choose may now try its other routes from W_est."""
+        node = beh.parent
+        while node is not None:
+            if isinstance(node, ChooseNode):
+                self.fallback.add(node.node_id)
+            node = node.parent
 
     def step(self, beh: BehSeq) -> BehStep:
         return self.steps[beh.node_id]
@@ -110,6 +139,7 @@ class Executor:
             message = f"{obj} released" if ok else f"{obj} still held by the {holder} hand"
         if not ok:
             self.failure = Failure(beh.node_id, message, {})
+            self._fall_back(beh)
         self.log(beh.node_id, message)
         return ok, message
 

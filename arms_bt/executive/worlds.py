@@ -14,6 +14,7 @@ import numpy as np
 
 from arms_bt.execution.estimator import Estimator
 from arms_bt.execution.sim import Simulation
+from arms_bt.executive.atomic import behaviour_trajectories
 from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.plan import Member
 from arms_bt.manipulation.motions import motion_of
@@ -88,8 +89,6 @@ class PhysicalWorld:
             yield
 
     def behave(self, behaviour: str, objects: tuple[str, ...], member: Member) -> Iterator[None]:
-        from arms_bt.executive.atomic import behaviour_trajectories
-
         approach, leave = behaviour_trajectories(member)
         yield from self.move_arm(member.arm, approach)
         yield from self.grip(member.arm, motion_of(behaviour).grip_at_contact)

@@ -60,6 +60,7 @@ OUTCOMES: dict[str, str] = {
     "planned": "#c8e6c9",  # pale green: verified, never executed
 }
 UNREACHED_FONT = "#9e9e9e"
+FINAL_FAILURE = "#b71c1c"  # the border of the report's failure node
 
 
 @dataclass(frozen=True)
@@ -134,6 +135,7 @@ def _graph(root: py_trees.behaviour.Behaviour, *, collapse: bool,
     ids = {name: node_path(b) for name, b in names.items()}
     outcomes, reasons, unmatched = _outcomes(root, report) if report is not None else ({}, {}, [])
     details = _report_details(report) if report is not None else {}
+    final_failure = ((report or {}).get("failure") or {}).get("node")
 
     # py_trees set its defaults (times-roman) through pseudo-nodes named graph, node and edge: restyle those
     for pseudo, attrs in (("graph", {"fontname": FONT}), ("node", {"fontname": FONT}),
@@ -162,12 +164,12 @@ def _graph(root: py_trees.behaviour.Behaviour, *, collapse: bool,
             outcome = outcomes.get(node_id)
             fill = OUTCOMES[outcome] if outcome else "#ffffff"
             fontcolor = "black" if outcome else UNREACHED_FONT
-            extra = details.get(node_id, []) + [f"failed: {line}" if i == 0 else line
-                                                for i, line in enumerate(_wrap(reasons.get(node_id, ""), 34, 3))]
+            why = reasons.get(node_id)
+            extra = details.get(node_id, []) + (_wrap(f"failed: {why}", 36, 4) if why else [])
             if outcome == "chosen":
                 extra.insert(0, "chosen")
         if collapse and kind == "beh":
-            extra.append(f"[{len(behaviour.children)} atomic tasks hidden]")
+            extra.append(f"({len(behaviour.children)} atomic tasks hidden)")
         n = nodes[name]
         n.set("label", _label(kind, behaviour, extra))
         n.set("shape", shape)
@@ -178,6 +180,9 @@ def _graph(root: py_trees.behaviour.Behaviour, *, collapse: bool,
         n.set("penwidth", 2.0 if kind in ("task", "beh") else 1.2)
         n.set("fontname", FONT)
         n.set("fontsize", 9 if kind in ("atomic", "retry") else 10)
+        if report is not None and node_id == final_failure:
+            n.set("color", FINAL_FAILURE)
+            n.set("penwidth", 3.0)
         n.set("id", node_id)
         n.set("tooltip", node_id)
         if kind in ("atomic", "retry"):
@@ -346,7 +351,7 @@ def _outcomes(root: py_trees.behaviour.Behaviour,
     """
     import py_trees
 
-    from arms_bt.executive.tree import node_path
+    from arms_bt.executive.tree import BehSeq, node_path
 
     _check_report(report)
     by_id: dict[str, py_trees.behaviour.Behaviour] = {}
@@ -360,7 +365,7 @@ def _outcomes(root: py_trees.behaviour.Behaviour,
     for f in report.get("route_failures") or []:
         wanted.append(f["node"])
         out[f["node"]] = "failure"
-        reasons.setdefault(f["node"], str(f.get("reason", "")))
+        reasons.setdefault(f["node"], _reason(f))
         failed.append(f["node"])
     verified = [b["node"] for b in report.get("behaviours") or []]
     for node_id in verified:
@@ -376,6 +381,14 @@ def _outcomes(root: py_trees.behaviour.Behaviour,
         node = by_id.get(node_id)
         if node is not None and isinstance(node.parent, py_trees.decorators.Decorator):
             out[node_path(node.parent)] = out[node_id]
+    if not events:  # a standalone leaf (estimate) passed when the search got past it: W_model is observed perfectly
+        for node in by_id.values():
+            parent = node.parent
+            if node.children or parent is None or isinstance(parent, BehSeq) or node_path(node) in out:
+                continue
+            later = parent.children[parent.children.index(node) + 1:]
+            if out.get(node_path(parent)) == "success" or any(node_path(c) in out for c in later):
+                out[node_path(node)] = "success"
     statuses = {"SUCCESS": "success", "FAILURE": "failure", "RUNNING": "running"}
     for e in events:
         wanted.append(e["node"])
@@ -393,11 +406,19 @@ def _outcomes(root: py_trees.behaviour.Behaviour,
     if failure and isinstance(failure.get("node"), str):
         wanted.append(failure["node"])
         out[failure["node"]] = "failure"
-        reasons[failure["node"]] = str(failure.get("reason", ""))
+        reasons[failure["node"]] = _reason(failure)
     if report.get("status") == "success":
         out.setdefault(node_path(root), "success")
     unmatched = sorted({n for n in wanted if n not in by_id})
     return ({k: v for k, v in out.items() if k in by_id}, {k: v for k, v in reasons.items() if k in by_id and v}, unmatched)
+
+
+def _reason(failure: dict[str, Any]) -> str:
+    reason = str(failure.get("reason") or "")
+    counts = failure.get("counts")
+    if isinstance(counts, dict) and counts:
+        reason += " (" + ", ".join(f"{k}: {v}" for k, v in counts.items()) + ")"
+    return reason
 
 
 def _ancestors(node: py_trees.behaviour.Behaviour) -> list[py_trees.behaviour.Behaviour]:

@@ -26,7 +26,7 @@ from types import MappingProxyType
 
 from arms_bt.errors import InputError
 
-__all__ = ["SeedRange", "SceneDeclaration", "find_scene", "load_declaration", "shipped_scenes_dir"]
+__all__ = ["SceneDeclaration", "SeedRange", "find_scene", "load_declaration", "shipped_scenes_dir"]
 
 _PREFIX = "arms_bt:"
 

@@ -117,7 +117,10 @@ def test_option_values(raw: str, value: object, unit: str | None, normalized: ob
     assert isinstance(beh, a.Beh)
     option = beh.options[0]
     assert (option.key.text, option.raw, option.value, option.unit) == ("k", raw, value, unit)
-    assert option.normalized == pytest.approx(normalized) if isinstance(normalized, float) else option.normalized == normalized
+    if isinstance(normalized, float):
+        assert option.normalized == pytest.approx(normalized)
+    else:
+        assert option.normalized == normalized
 
 
 @pytest.mark.parametrize("keyword", sorted(a.KEYWORDS))

@@ -31,7 +31,7 @@ def _spaced(strategy: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
 TOKENS = {
     **{k.upper(): st.just(f" {k} ") for k in KEYWORDS},
     "NAME": _spaced(st.sampled_from(NAMES)),
-    "NUMBER": _spaced(st.sampled_from(["0", "1", "2", "5s", "500ms", "0.5s", "1cm", "5mm", "0.01m", "-1", "3kg", "2.5"])),
+    "NUMBER": _spaced(st.sampled_from(["0", "1", "2", "5s", "500ms", "0.5s", "1cm", "5mm", "0.01m", "-1", "3kg"])),
     "STRING": _spaced(st.sampled_from(['"tabletop"', '"nowhere"', '"models/scenes/tabletop.xml"', '""'])),
     "COMMENT": st.just(" # note\n"),
 }

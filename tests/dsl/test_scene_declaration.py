@@ -98,7 +98,8 @@ def test_checking_imports_no_physics() -> None:
         "import sys\nfrom arms_bt.dsl import check_file\n"
         f"r = check_file({str(DATA / 'pick_and_place.task')!r})\n"
         "assert r.ok, r.diagnostics\n"
-        "heavy = [m for m in ('mujoco', 'ompl', 'rerun', 'mink', 'coal', 'toppra', 'py_trees', 'numpy') if m in sys.modules]\n"
+        "heavy = ('mujoco', 'ompl', 'rerun', 'mink', 'coal', 'toppra', 'py_trees', 'numpy')\n"
+        "heavy = [m for m in heavy if m in sys.modules]\n"
         "assert not heavy, heavy\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=Path(__file__).resolve().parents[2])
