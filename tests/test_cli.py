@@ -126,7 +126,8 @@ def test_far_left_block_only_the_left_arm_reaches(tmp_path, capsys):
     assert main(["verify", str(TASK), "--seed", seed, "--report", str(report)]) == 0
     assert {b["arm"] for b in json.loads(report.read_text())["behaviours"]} == {"left"}
     forced = tmp_path / "right.task"
-    forced.write_text('scene "tabletop"\ntask t {\n    linked {\n        beh power_grasp(block) arm right\n        beh place(block, tray)\n    }\n}\n')
+    forced.write_text('scene "tabletop"\ntask t {\n    linked {\n        beh power_grasp(block) arm right\n'
+                      '        beh place(block, tray)\n    }\n}\n')
     assert main(["verify", str(forced), "--seed", seed, "--report", str(report)]) == 1
     failure = json.loads(report.read_text())["failure"]
     assert failure["node"] == "t/linked/power_grasp(block) arm right"

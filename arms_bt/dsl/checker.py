@@ -78,7 +78,8 @@ class _Checker:
         self._file()
         for define in self.program.defines:
             self._define(define)
-        for owner in (*self.program.tasks, *self.program.defines):
+        owners: list[a.Task | a.Define] = [*self.program.tasks, *self.program.defines]
+        for owner in owners:
             self._body(owner)
         return self.diags
 
@@ -90,7 +91,7 @@ class _Checker:
         for extra in program.scenes[1:]:
             self.report("E005", extra.span, "a file holds one `scene` line; this is another",
                         f"the scene is set on line {program.scenes[0].span.line}")
-        blocks = [*program.tasks, *program.defines]
+        blocks: list[a.Task | a.Define] = [*program.tasks, *program.defines]
         if program.scene is not None and any(b.span.start < program.scene.span.start for b in blocks):
             self.report("E006", program.scene.span, "the `scene` line must come before every task and define")
         for kind, items in (("task", program.tasks), ("define", program.defines)):

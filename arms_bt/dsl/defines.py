@@ -103,19 +103,19 @@ def analyse_defines(defines: Mapping[str, Define]) -> DefineInfo:
     for name, d in defines.items():
         params = {p.text for p in d.params}
         roles: dict[str, tuple[Role, Span]] = {}
-        for param, role, span in _direct_uses(d, params):
-            _use(info, name, roles, param, role, span)
+        for used, role, span in _direct_uses(d, params):
+            _use(info, name, roles, used, role, span)
         info.roles[name] = roles
     for _ in range(len(defines) + 1):
         changed = False
         for name, d in defines.items():
             params = {p.text for p in d.params}
             for call, _ in calls[name]:
-                callee = defines.get(call.name.text)
-                if callee is None or id(call) in info.recursive:
+                target = defines.get(call.name.text)
+                if target is None or id(call) in info.recursive:
                     continue
-                for arg, param in zip(call.args, callee.params, strict=False):
-                    wanted = info.roles[callee.name.text].get(param.text)
+                for arg, formal in zip(call.args, target.params, strict=False):
+                    wanted = info.roles[target.name.text].get(formal.text)
                     if arg.text in params and wanted is not None:
                         changed |= _use(info, name, info.roles[name], arg.text, wanted[0], arg.span)
         if not changed:

@@ -34,10 +34,11 @@ def expand_task(program: a.Program, task_name: str) -> a.Task:
     if task is None:
         known = ", ".join(task_names(program)) or "none"
         raise InputError(f"{program.path}: no task `{task_name}`; the tasks are: {known}")
-    defines = {}
+    defines: dict[str, a.Define] = {}
     for d in program.defines:
         defines.setdefault(d.name.text, d)
-    for owner in (task, *defines.values()):
+    owners: list[a.Task | a.Define] = [task, *defines.values()]
+    for owner in owners:
         deepest = max((depth for _, depth in a.walk(owner)), default=0)
         if deepest > MAX_DEPTH:
             raise InternalError(f"{owner.name.text} nests {deepest} levels; the checker should have refused it")

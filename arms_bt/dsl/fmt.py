@@ -12,6 +12,7 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import cast
 
 from arms_bt.dsl import ast as a
 from arms_bt.dsl.parser import get_parser, parse_source
@@ -89,8 +90,8 @@ class _Layout:
             elif token.type == "RBRACE" and stack:
                 self.closers[stack.pop()] = line
 
-    def _close_line(self, node: object) -> int:
-        span: a.Span = node.span
+    def _close_line(self, node: a.Task | a.Define | a.Stmt) -> int:
+        span = node.span
         i = bisect.bisect_left(self.openers, span.start)
         return self.closers.get(self.openers[i], span.end_line) if i < len(self.openers) else span.end_line
 
@@ -109,9 +110,9 @@ class _Layout:
                 assert isinstance(node, _Line)
                 self.lines.append(node)
                 continue
-            stmt = node
-            text = _simple(stmt)  # type: ignore[arg-type]
-            span: a.Span = stmt.span
+            stmt = cast(a.Stmt, node)
+            text = _simple(stmt)
+            span = stmt.span
             if text is not None:
                 self.lines.append(_Line(depth, text, span.line))
                 continue

@@ -199,7 +199,7 @@ class _Recovering:
         lark's LALR tree builder extends the children list of a left-recursive
         repetition in place, so each tree on the value stack gets its own list.
         """
-        trial = ip.copy(deepcopy_values=False)
+        trial: InteractiveParser = ip.copy(deepcopy_values=False)  # type: ignore[no-untyped-call]
         stack = trial.parser_state.value_stack
         stack[:] = [Tree(v.data, list(v.children), v.meta) if isinstance(v, Tree) else v for v in stack]
         return trial
@@ -209,7 +209,7 @@ class _Recovering:
         """Drop the next ``count`` tokens of ``ip``'s input; ``False`` if the input ends first."""
         for _ in range(count):
             try:
-                next(iter(ip.lexer_thread.lex(ip.parser_state)))
+                next(iter(ip.lexer_thread.lex(ip.parser_state)))  # type: ignore[no-untyped-call]
             except (StopIteration, UnexpectedInput):
                 return False
         return True
@@ -235,7 +235,7 @@ class _Recovering:
             return passed - 1
 
     def _terminals(self, ip: InteractiveParser) -> list[str]:
-        terminals = [t for t in ip.choices() if t.isupper() and t != "$END"]
+        terminals = [t for t in ip.choices() if t.isupper() and t != "$END"]  # type: ignore[no-untyped-call]
         return sorted(terminals, key=lambda t: syntax.REPAIR_ORDER.get(t, 99))
 
     def _candidates(self, ip: InteractiveParser, token: Token) -> Iterator[tuple[list[Token], int]]:
@@ -292,7 +292,8 @@ class _Recovering:
                 return probe.feed_token(self.eof)
             except UnexpectedInput:
                 pass
-            for t in sorted(ip.choices(), key=lambda t: syntax.EOF_ORDER.get(t, 99)):
+            choices = ip.choices()  # type: ignore[no-untyped-call]
+            for t in sorted(choices, key=lambda t: syntax.EOF_ORDER.get(t, 99)):
                 if not t.isupper() or t == "$END":
                     continue
                 try:
@@ -306,7 +307,7 @@ class _Recovering:
         return None
 
     def _recover_chars(self, ip: InteractiveParser, error: UnexpectedCharacters) -> None:
-        pos = error.pos_in_stream
+        pos = error.pos_in_stream or 0
         last = self.diags[-1] if self.diags else None
         merge = last is not None and last.code == "E001" and last.span.end == pos
         if last is not None and merge and last.message.startswith("unexpected character"):
@@ -315,7 +316,9 @@ class _Recovering:
             self._report(syntax.bad_characters(self, pos, pos + 1))
             self.last_score = _LOOKAHEAD
         self.repairs.append(pos)
-        ip.lexer_thread.state.line_ctr.feed(self.source[pos])
+        state = ip.lexer_thread.state
+        assert state is not None
+        state.line_ctr.feed(self.source[pos])
 
     def run(self) -> Any:
         ip = get_parser().parse_interactive(self.source)

@@ -64,9 +64,9 @@ _EXAMPLES: dict[str, list[str]] = {
 }
 
 
-def state_key(ip: InteractiveParser | Any) -> tuple[int, ...]:
+def state_key(state: Any) -> tuple[int, ...]:
     """The parser's context: its current state and the one below it on the stack."""
-    return tuple(ip.state_stack[-2:])
+    return tuple(state.state_stack[-2:])
 
 
 @functools.lru_cache(maxsize=1)
@@ -131,7 +131,7 @@ def _expected(types: set[str]) -> str:
 def acceptable(ip: InteractiveParser, fallback: set[str]) -> set[str]:
     """The terminals that ``ip`` can take next (``fallback`` if that cannot be worked out)."""
     try:
-        names = {t for t in ip.accepts() if t.isupper()}
+        names = {t for t in ip.accepts() if t.isupper()}  # type: ignore[no-untyped-call]
     except Exception:
         names = set()
     return names or set(fallback)

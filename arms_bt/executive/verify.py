@@ -83,11 +83,11 @@ class Verifier:
                 yield w2, steps + steps2, routes + routes2
 
     def arms_for(self, beh: BehSeq, world: WorldState) -> list[str]:
+        if beh.arm is not None:
+            return [beh.arm]  # a place by another arm than the holder finds nothing: the search backtracks
         holder = world.holder_of(beh.objects[0])
         if holder is not None:
             return [holder]
-        if beh.arm is not None:
-            return [beh.arm]
         allowed = REGISTRY[beh.behaviour].arms or tuple(self.ctx.scene.arms)
         target = world.objects[beh.objects[0]][:3, 3]
         return sorted(allowed, key=lambda a: float(np.linalg.norm(self.ctx.scene.arm_base(a) - target)))

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     import py_trees
     import pydot
 
-__all__ = ["FORMATS", "RenderResult", "render", "to_dot"]
+__all__ = ["FORMATS", "RenderResult", "check_report", "render", "to_dot"]
 
 FORMATS = (".dot", ".svg", ".png")
 FONT = "DejaVu Sans"  # has every glyph used below; labels are plain ASCII besides the names themselves
@@ -150,6 +150,7 @@ def _graph(root: py_trees.behaviour.Behaviour, *, collapse: bool,
     for edge in graph.get_edges():
         edge.set("color", "#757575")
         edge.set("arrowsize", 0.6)
+    graph.set_name(root.name)
     graph.set("rankdir", "TB")
     graph.set("nodesep", 0.25)
     graph.set("ranksep", 0.35)
@@ -277,7 +278,8 @@ def _label(kind: str, node: py_trees.behaviour.Behaviour, extra: list[str]) -> s
     parts = []
     if tag:
         parts.append(f'<FONT POINT-SIZE="8" COLOR="#616161">{tag}</FONT>')
-    parts.append("<B>" + "<BR/>".join(html.escape(t) for t in title.split("\n")) + "</B>")
+    title_html = "<BR/>".join(html.escape(t) for t in title.split("\n"))
+    parts.append(title_html if kind == "atomic" else f"<B>{title_html}</B>")
     parts.extend(html.escape(line) for line in lines)
     parts.extend(f'<FONT POINT-SIZE="8">{html.escape(line)}</FONT>' for line in extra)
     return "<" + "<BR/>".join(parts) + ">"
@@ -324,7 +326,8 @@ def _wrap(text: str, width: int, lines: int) -> list[str]:
 # --- report --------------------------------------------------------------------------------------------------------
 
 
-def _check_report(report: Any) -> None:
+def check_report(report: Any) -> None:
+    """InputError unless ``report`` has the shape of a verify or run report (the fields used here)."""
     if not isinstance(report, dict):
         raise InputError("the report is not a JSON object")
     for key, kind in (("behaviours", list), ("route_failures", list), ("events", list), ("routes", dict)):
@@ -353,7 +356,7 @@ def _outcomes(root: py_trees.behaviour.Behaviour,
 
     from arms_bt.executive.tree import BehSeq, node_path
 
-    _check_report(report)
+    check_report(report)
     by_id: dict[str, py_trees.behaviour.Behaviour] = {}
     for node in root.iterate():
         by_id[node_path(node)] = node

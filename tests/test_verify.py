@@ -1,0 +1,46 @@
+"""Verification's search: linked backtracks into earlier members, seq commits."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from arms_bt.errors import TaskFailed
+from arms_bt.executive.plan import NOT_HELD
+from arms_bt.session import Request, Session
+
+SOURCE = '''scene "tabletop"
+task t {
+    BLOCK {
+        beh power_grasp(block)
+        beh place(block, tray) arm left
+    }
+}
+'''
+
+
+def _verify(tmp_path: Path, block: str) -> Session:
+    f = tmp_path / f"{block}.task"
+    f.write_text(SOURCE.replace("BLOCK", block))
+    session = Session(Request(f, None, seed=0), "verify")  # seed 0: both arms reach, the right one is nearer
+    return session
+
+
+def test_linked_backtracks_from_the_place_into_the_grasp(tmp_path):
+    session = _verify(tmp_path, "linked")
+    _, plan = session.verify()
+    grasp, place = plan.steps.values()
+    assert grasp.arm == "left" and place.arm == "left"
+    failed = {f.node: f for f in plan.failures}
+    assert failed["t/linked/place(block, tray) arm left"].counts == {NOT_HELD: 1}
+    tried_arms = [t.arm for t in plan.tried["t/linked/power_grasp(block)"]]
+    assert tried_arms.index("right") < tried_arms.index("left")  # the right arm's grasp came first and was undone
+
+
+def test_seq_commits_to_the_first_grasp(tmp_path):
+    session = _verify(tmp_path, "seq")
+    with pytest.raises(TaskFailed, match="place"):
+        session.verify()
+    assert session.report.behaviours == []
+    assert session.report.failure["node"] == "t/seq/place(block, tray) arm left"
