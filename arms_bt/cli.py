@@ -1,4 +1,4 @@
-"""The command line: arms-bt check | verify | run.
+"""The command line: arms-bt check | render | verify | run.
 
 Exit codes: 0 success; 1 the task failed or cannot be verified; 2 bad input;
 3 an internal error (one line, no traceback); 130 interrupted.
@@ -15,6 +15,7 @@ from pathlib import Path
 
 from arms_bt import __version__
 from arms_bt.errors import InputError, TaskFailed
+from arms_bt.observe import render_command
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -44,6 +45,7 @@ def _parser() -> argparse.ArgumentParser:
         s.add_argument("--report", type=Path, metavar="OUT.json", help="write the JSON report here")
         s.add_argument("--rerun", type=Path, metavar="OUT.rrd", help="write a rerun recording here")
         s.add_argument("--spawn", action="store_true", help="stream the recording to a live rerun viewer instead")
+    render_command.add_parser(sub)
     return p
 
 
@@ -141,6 +143,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = _parser().parse_args(argv)
         if args.command == "check":
             return _check(args.files, args.format)
+        if args.command == "render":
+            return render_command.run(args)
         return _session(args)
     except InputError as exc:
         _print_input_error(exc)

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-import numpy as np
-from numpy.typing import NDArray
+if TYPE_CHECKING:  # annotations only: compiling and rendering a tree must not load physics or toppra
+    import numpy as np
+    from numpy.typing import NDArray
 
-from arms_bt.manipulation.motions import Poses
-from arms_bt.planning.timing import Trajectory
-from arms_bt.world.state import WorldState
+    from arms_bt.manipulation.motions import Poses
+    from arms_bt.planning.timing import Trajectory
+    from arms_bt.world.state import WorldState
 
 NO_IK = "no IK"
 IN_COLLISION = "in collision"

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     import py_trees
     import pydot
 
-__all__ = ["FORMATS", "RenderResult", "check_report", "render", "to_dot"]
+__all__ = ["FORMATS", "RenderResult", "check_report", "dot_graph", "render", "to_dot"]
 
 FORMATS = (".dot", ".svg", ".png")
 FONT = "DejaVu Sans"  # has every glyph used below; labels are plain ASCII besides the names themselves
@@ -100,9 +100,15 @@ def render(root: py_trees.behaviour.Behaviour, out: Path, *, collapse: bool = Fa
     return RenderResult(out, fmt, "; ".join(notes) or None)
 
 
+def dot_graph(root: py_trees.behaviour.Behaviour, *, collapse: bool = False,
+              report: dict[str, Any] | None = None) -> pydot.Dot:
+    """The styled pydot graph of a tree; each node's ``id`` attribute is the tree's node_id."""
+    return _graph(root, collapse=collapse, report=report)[0]
+
+
 def to_dot(root: py_trees.behaviour.Behaviour, *, collapse: bool = False, report: dict[str, Any] | None = None) -> str:
     """The styled dot text of a tree (what ``render`` writes to a .dot file)."""
-    return _graph(root, collapse=collapse, report=report)[0].to_string()
+    return dot_graph(root, collapse=collapse, report=report).to_string()
 
 
 # --- the graph ---------------------------------------------------------------------------------------------------

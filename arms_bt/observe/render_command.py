@@ -25,7 +25,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
         description="Draw a task's compiled behaviour tree with py_trees' dot export, styled by node kind: task, seq, "
                     "route, linked, choose, define call, beh (with its options), retry and atomic tasks. "
                     ".svg and .png need Graphviz's dot; without it the .dot is written beside OUT.")
-    p.add_argument("file", type=Path, metavar="FILE")
+    p.add_argument("file", type=Path, metavar="FILE", help="a .task file")
     p.add_argument("--task", help="the task to draw when the file holds several")
     p.add_argument("-o", "--output", type=Path, required=True, metavar="OUT",
                    help="OUT.dot (dot text), OUT.svg or OUT.png (run Graphviz's dot)")

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from dsl_support import DATA
+from dsl_support import DATA, picture
 
-from arms_bt.dsl import format_program, parse
+from arms_bt.dsl import format_program
 from arms_bt.errors import InputError
 
 MESSY = """# header comment
@@ -63,21 +63,11 @@ def test_idempotent() -> None:
     assert format_program(CANONICAL) == CANONICAL
 
 
-def _picture(source: str) -> list[str]:
-    from arms_bt.dsl.fmt import _Layout
-
-    program = parse(source)
-    layout = _Layout(source)
-    for item in sorted([*program.scenes, *program.tasks, *program.defines], key=lambda n: n.span.start):
-        layout.item(item)
-    return [ln.text for ln in layout.lines]
-
-
 @pytest.mark.parametrize("path", sorted(DATA.glob("*.task")), ids=lambda p: p.name)
 def test_formatting_keeps_meaning(path) -> None:  # type: ignore[no-untyped-def]
     source = path.read_text(encoding="utf-8")
     formatted = format_program(source)
-    assert _picture(formatted) == _picture(source)
+    assert picture(formatted) == picture(source)
     assert format_program(formatted) == formatted
 
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import os
 
-from dsl_support import TASK_PATH
+from dsl_support import TASK_PATH, picture
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.lark import from_lark
 
-from arms_bt.dsl import check_source, expand_task, format_program, parse_source
+from arms_bt.dsl import Name, Program, check_source, expand_task, format_program, parse_source, walk
 from arms_bt.dsl.parser import get_parser
 
 SETTINGS = settings(
@@ -70,9 +70,33 @@ def test_formatting_generated_programs_is_stable(source: str) -> None:
     if parsed.ok:
         formatted = format_program(source)
         assert format_program(formatted) == formatted
-        again = parse_source(formatted, TASK_PATH)
-        assert again.ok
-        assert len(again.program.tasks) == len(parsed.program.tasks)  # type: ignore[union-attr]
+        assert parse_source(formatted, TASK_PATH).ok
+        assert picture(formatted) == picture(source)
+
+
+def _names(program: Program) -> list[Name]:
+    names: list[Name] = [*program.scenes]
+    for owner in (*program.tasks, *program.defines):
+        names.append(owner.name)
+        names += getattr(owner, "params", ())
+        for stmt, _ in walk(owner):
+            for field in ("name", "behaviour", "arm"):
+                value = getattr(stmt, field, None)
+                if isinstance(value, Name):
+                    names.append(value)
+            names += getattr(stmt, "objects", ()) + getattr(stmt, "args", ())
+            names += [o.key for o in getattr(stmt, "options", ())]
+    return names
+
+
+@SETTINGS
+@given(PROGRAMS)
+def test_name_spans_slice_the_source(source: str) -> None:
+    program = parse_source(source, TASK_PATH).program
+    assert program is not None
+    for name in _names(program):
+        written = source[name.span.start:name.span.end]
+        assert written.strip('"') == name.text, (written, name)
 
 
 @SETTINGS
