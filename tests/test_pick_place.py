@@ -89,3 +89,23 @@ task t {
     skipped = [e for e in r.events if e["node"].startswith("t/choose/route right_hand") and "FAILURE" in e["message"]]
     assert skipped and "not on the route that verification chose" in skipped[0]["message"]
     assert r.final_check[0]["ok"]
+
+
+def test_a_block_pushed_after_verification_is_replanned_from_w_est():
+    session = Session(Request(TASK, None, seed=0, noise=0.003), "run")
+    root, plan = session.verify()
+    sim = session.sim
+    block = sim.scene.objects["block"]
+    sim.data.qpos[block.qpos_adr : block.qpos_adr + 2] += (-0.05, 0.04)  # someone pushed it 6 cm
+    sim.run(0.3)
+    executor = Executor(session.ctx, plan, PhysicalWorld(sim, session.estimator))
+    from arms_bt.executive.execute import tick_to_end
+
+    assert tick_to_end(root, executor).value == "SUCCESS"
+    replans = [e.message for e in executor.events if e.message.startswith("re-planning")]
+    assert replans and "2 remaining member(s) of pick_place/linked" in replans[0] and "drifted" in replans[0]
+    from arms_bt.executive.success import check_placed
+
+    sim.hold()
+    sim.run(0.5)
+    assert check_placed(sim, "block", "tray").ok

@@ -23,7 +23,7 @@ from py_trees.common import Status
 from arms_bt.executive.atomic import CONTROL_DT
 from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.plan import BehStep, Failure, Plan
-from arms_bt.executive.tree import BehSeq, ChooseNode, node_path
+from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq, node_path
 from arms_bt.executive.verify import Verifier, unwrap
 from arms_bt.executive.worlds import PhysicalWorld
 from arms_bt.manipulation.behaviours import REGISTRY
@@ -81,14 +81,22 @@ class Executor:
         self.attempted.add(beh.node_id)
         if why is None:
             return True, "W_est within tolerance"
-        self.log(beh.node_id, f"re-planning: {why}")
         verifier = Verifier(self.ctx)
-        found = next(verifier.beh_steps(beh, w_est), None)
-        if found is None:
-            self.failure = verifier.failures.get(beh.node_id)
+        linked, index = _linked_member(beh)
+        if linked is not None:
+            members = linked.children[index:]
+            self.log(beh.node_id, f"re-planning the {len(members)} remaining member(s) of {linked.node_id}: {why}")
+            solution = next(verifier.solve_linked(members, w_est), None)
+        else:
+            self.log(beh.node_id, f"re-planning: {why}")
+            solution = next(verifier.solve(beh, w_est), None)
+        if solution is None:
+            self.failure = verifier.failures.get(beh.node_id) or next(reversed(verifier.failures.values()), None)
             self._fall_back(beh)
             return False, f"re-planning failed: {self.failure.reason if self.failure else 'no plan'}"
-        self.steps[beh.node_id] = found[0]
+        _, steps, routes = solution
+        self.steps.update({s.node: s for s in steps})
+        self.plan.routes.update(dict(routes))
         return True, f"re-planned: {why}"
 
     def _on_verified_route(self, beh: BehSeq) -> bool:
@@ -145,6 +153,17 @@ class Executor:
 
     def hold(self) -> None:
         self.world.sim.hold()
+
+
+def _linked_member(beh: BehSeq) -> tuple[LinkedSeq | None, int]:
+    """The linked group that holds beh as a direct member (through a Retry decorator), and beh's index there."""
+    node: py_trees.behaviour.Behaviour = beh
+    if isinstance(node.parent, py_trees.decorators.Decorator):
+        node = node.parent
+    parent = node.parent
+    if isinstance(parent, LinkedSeq):
+        return parent, parent.children.index(node)
+    return None, 0
 
 
 def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_ticks: int = 100_000) -> Status:

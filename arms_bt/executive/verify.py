@@ -41,7 +41,7 @@ class Verifier:
 
     def verify(self, root: py_trees.behaviour.Behaviour, world: WorldState) -> Plan:
         plan = Plan()
-        solution = next(self._solve(root, world), None)
+        solution = next(self.solve(root, world), None)
         plan.failures = list(self.failures.values())
         plan.tried = self.tried
         if solution is not None:
@@ -51,21 +51,22 @@ class Verifier:
             plan.final = final
         return plan
 
-    def _solve(self, node: py_trees.behaviour.Behaviour, world: WorldState) -> Iterator[Solution]:
+    def solve(self, node: py_trees.behaviour.Behaviour, world: WorldState) -> Iterator[Solution]:
+        """Every solution of the subtree at node from world, preferred first."""
         node = unwrap(node)
         if isinstance(node, BehSeq):
             yield from self._beh(node, world)
         elif isinstance(node, ChooseNode):
             for child in node.children:
-                for w, steps, routes in self._solve(child, world):
+                for w, steps, routes in self.solve(child, world):
                     yield w, steps, ((node.node_id, unwrap(child).name),) + routes
         elif isinstance(node, LinkedSeq):
-            yield from self._linked(node.children, 0, world)
+            yield from self.solve_linked(node.children, world)
         elif isinstance(node, py_trees.composites.Sequence):
             steps: tuple[BehStep, ...] = ()
             routes: tuple[tuple[str, str], ...] = ()
             for child in node.children:
-                first = next(self._solve(child, world), None)
+                first = next(self.solve(child, world), None)
                 if first is None:
                     return
                 world, more_steps, more_routes = first
@@ -74,12 +75,13 @@ class Verifier:
         else:  # ESTIMATE WORLD STATE: W_model is observed perfectly
             yield world, (), ()
 
-    def _linked(self, children: list, i: int, world: WorldState) -> Iterator[Solution]:
-        if i == len(children):
+    def solve_linked(self, members: list, world: WorldState) -> Iterator[Solution]:
+        """Joint solutions of linked members: each choice of the first, then the rest from the world it leaves."""
+        if not members:
             yield world, (), ()
             return
-        for w, steps, routes in self._solve(children[i], world):
-            for w2, steps2, routes2 in self._linked(children, i + 1, w):
+        for w, steps, routes in self.solve(members[0], world):
+            for w2, steps2, routes2 in self.solve_linked(members[1:], w):
                 yield w2, steps + steps2, routes + routes2
 
     def arms_for(self, beh: BehSeq, world: WorldState) -> list[str]:
