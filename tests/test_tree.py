@@ -91,3 +91,13 @@ task t {
     call = root.children[0]
     assert call.name == "take(block, right)"
     assert call.children[0].decorated.name == "power_grasp(block) arm right"
+
+
+def test_plain_py_trees_ticks_the_tree_without_physics():
+    root = _tree((ROOT / "tasks" / "pick_place.task").read_text(), "pick_place")
+    tree = py_trees.trees.BehaviourTree(root)
+    tree.setup()
+    tree.tick()
+    assert root.status == py_trees.common.Status.FAILURE
+    first = root.children[0]
+    assert first.status == py_trees.common.Status.FAILURE and "no executor" in first.feedback_message

@@ -26,13 +26,17 @@ class AtomicTask(py_trees.behaviour.Behaviour):
     def setup(self, **kwargs: Any) -> None:
         self.executor = kwargs.get("executor")
 
-    @property
-    def beh(self) -> Any:
-        return self.parent
+    def tick(self):  # noqa: ANN201 - py_trees' generator of ticked nodes
+        """Without an executor (a tree ticked by plain py_trees, say) every atomic task fails, saying why."""
+        if self.executor is None:
+            self.feedback_message = "no executor: setup(executor=...) was not called"
+            self.status = Status.FAILURE
+            yield self
+            return
+        yield from super().tick()
 
     def _ex(self) -> Executor:
-        if self.executor is None:
-            raise RuntimeError(f"{self.name}: setup(executor=...) was not called")
+        assert self.executor is not None
         return self.executor
 
 
