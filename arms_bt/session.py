@@ -10,11 +10,19 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from arms_bt.dsl.checker import check_file
 from arms_bt.dsl.expand import expand_task
 from arms_bt.errors import InputError, TaskFailed
 from arms_bt.observe.report import Report
+
+if TYPE_CHECKING:
+    from arms_bt.dsl.ast import Program, Task
+    from arms_bt.executive.plan import BehStep, Plan
+    from arms_bt.executive.tree import TaskRoot
 
 
 @dataclass(frozen=True)
@@ -28,7 +36,7 @@ class Request:
     spawn: bool = False  # or stream it to a live rerun viewer
 
 
-def load_task(path: Path, task: str | None):  # noqa: ANN201 - (Program, Task, scene path)
+def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
     """Checked program, the chosen expanded task and the scene's path; InputError otherwise."""
     result = check_file(path)
     if not result.ok:
@@ -55,7 +63,7 @@ class Session:
         self.executor = None
         self.recorder = None
 
-    def verify(self):  # noqa: ANN201 - (root, plan)
+    def verify(self) -> tuple[TaskRoot, Plan]:
         from arms_bt.execution.estimator import Estimator
         from arms_bt.execution.sim import Simulation
         from arms_bt.executive.context import PlanningContext
@@ -90,7 +98,8 @@ class Session:
         self.report.status = "success"
         return root, plan
 
-    def _site_positions(self, step):  # noqa: ANN001, ANN202 - BehStep -> (N, 3)
+    def _site_positions(self, step: BehStep) -> list[np.ndarray]:
+        """The tool site's positions along a step's path, about every 20 ms of motion, shape (3,) each."""
         ik, qpos = self.ctx.ik[step.arm], self.ctx.qpos(step.before)
         return [ik.fk(q, qpos)[:3, 3] for q in step.path.q[::10]] + [ik.fk(step.path.q[-1], qpos)[:3, 3]]
 

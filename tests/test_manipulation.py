@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from arms_bt.executive.atomic import generate_manipulation_set
 from arms_bt.execution.estimator import Estimator
 from arms_bt.execution.sim import Simulation
+from arms_bt.executive.atomic import generate_manipulation_set
 from arms_bt.manipulation.sets import load_set
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -26,7 +26,7 @@ class AtomicTask(py_trees.behaviour.Behaviour):
     def setup(self, **kwargs: Any) -> None:
         self.executor = kwargs.get("executor")
 
-    def tick(self):  # noqa: ANN201 - py_trees' generator of ticked nodes
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
         """Without an executor (a tree ticked by plain py_trees, say) every atomic task fails, saying why."""
         if self.executor is None:
             self.feedback_message = "no executor: setup(executor=...) was not called"

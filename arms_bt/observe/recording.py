@@ -16,6 +16,7 @@ that ends where the run stopped.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
@@ -24,7 +25,7 @@ import py_trees
 import rerun as rr
 import rerun.blueprint as rrb
 
-from arms_bt.executive.plan import IN_COLLISION, NO_IK, NO_PATH, Plan
+from arms_bt.executive.plan import IN_COLLISION, NO_IK, NO_PATH, BehStep, Plan
 from arms_bt.executive.tree import node_path
 from arms_bt.scene.model import SceneModel
 
@@ -146,7 +147,7 @@ class Recorder:
             self._status[node] = status
             self.rec.log("tree/graph", rr.GraphNodes(self._node_ids, labels=self._labels, colors=self._colours()))
 
-    def log_plan(self, plan: Plan, site_positions, time: float) -> None:  # noqa: ANN001 - callable(step) -> (N, 3)
+    def log_plan(self, plan: Plan, site_positions: Callable[[BehStep], list[np.ndarray]], time: float) -> None:
         """Each step's path as a line through the hand's positions, and the candidates tried."""
         self.rec.set_time(TIMELINE, duration=time)
         for node, step in plan.steps.items():

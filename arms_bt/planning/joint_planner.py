@@ -73,7 +73,10 @@ class JointPlanner:
         return PathResult(second.solved, second.path, first.planning_time + second.planning_time,
                           first.checks + second.checks, second.reason)
 
-    def _plan(self, valid, q_start, q_goal, max_checks, timeout, simplify, resolution) -> PathResult:  # noqa: ANN001
+    def _plan(
+        self, valid: Callable[[NDArray[np.float64]], bool], q_start: NDArray[np.float64], q_goal: NDArray[np.float64],
+        max_checks: int, timeout: float, simplify: bool, resolution: float,
+    ) -> PathResult:
         t0 = time.perf_counter()
         counter = [0]
         buf = np.empty(self.dim)
