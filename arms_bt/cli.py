@@ -1,7 +1,8 @@
-"""The command line: arms-bt check | render | verify | run.
+"""The command line: arms-bt check | fmt | render | verify | run.
 
-Exit codes: 0 success; 1 the task failed or cannot be verified; 2 bad input;
-3 an internal error (one line, no traceback); 130 interrupted.
+Exit codes: 0 success; 1 the task failed or cannot be verified (``fmt
+--check``: a file is not formatted); 2 bad input; 3 an internal error (one
+line, no traceback); 130 interrupted.
 """
 
 from __future__ import annotations
@@ -12,10 +13,14 @@ import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from arms_bt import __version__
 from arms_bt.errors import InputError, TaskFailed
 from arms_bt.observe import render_command
+
+if TYPE_CHECKING:
+    from arms_bt.observe.report import Report
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -35,6 +40,16 @@ def _parser() -> argparse.ArgumentParser:
                        description="Check .task files: syntax, scene, objects, arms, behaviours, options.")
     c.add_argument("files", nargs="+", type=Path, metavar="FILE")
     c.add_argument("--format", choices=("text", "json"), default="text", help="json: one JSON list of diagnostics on stdout")
+    f = sub.add_parser(
+        "fmt", help="lay task files out canonically (rewrites them in place)",
+        description="Rewrite .task files in the canonical layout, comments kept; say on stderr which changed. "
+                    "A folder stands for its .task files (recursively); - reads standard input and writes standard "
+                    "output. A file with syntax errors is not touched: its errors are printed and the exit status "
+                    "is 2. Exit status: 0 done (or, with --check, already formatted); 1 --check found files to "
+                    "reformat; 2 bad input; 3 internal error.")
+    f.add_argument("files", nargs="+", metavar="FILE", help="a .task file, a folder, or - for standard input")
+    f.add_argument("--check", action="store_true",
+                   help="write nothing; list the files that would change and exit 1 if there are any")
     for name, text in (("verify", "verify a task kinematically on the model world (moves no arm)"),
                        ("run", "verify, then execute a task in MuJoCo physics")):
         s = sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
@@ -45,6 +60,8 @@ def _parser() -> argparse.ArgumentParser:
         s.add_argument("--report", type=Path, metavar="OUT.json", help="write the JSON report here")
         s.add_argument("--rerun", type=Path, metavar="OUT.rrd", help="write a rerun recording here")
         s.add_argument("--spawn", action="store_true", help="stream the recording to a live rerun viewer instead")
+        if name == "run":
+            s.add_argument("--realtime", action="store_true", help="execute no faster than real time (to watch it live)")
     render_command.add_parser(sub)
     return p
 
@@ -93,18 +110,19 @@ def _read(path: Path) -> str:
         return ""
 
 
-def _summary(report) -> None:  # noqa: ANN001 - a Report
+def _summary(report: Report) -> None:
     for b in report.behaviours:
         print(f"  {b['node']}: {b['arm']} arm, candidate {b['candidate']}, planned in {b['planning_time'] * 1000:.0f} ms")
     if report.routes:
         for node, route in report.routes.items():
-            print(f"  {node}: route {route}")
+            print(f"  {node}: {route}")
 
 
 def _session(args: argparse.Namespace) -> int:
     from arms_bt.session import Request, Session
 
-    request = Request(args.file, args.task, args.seed, args.noise, args.report, args.rerun, args.spawn)
+    request = Request(args.file, args.task, args.seed, args.noise, args.report, args.rerun, args.spawn,
+                      realtime=getattr(args, "realtime", False))
     session = Session(request, args.command)
     report = session.report
     try:
@@ -143,6 +161,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = _parser().parse_args(argv)
         if args.command == "check":
             return _check(args.files, args.format)
+        if args.command == "fmt":
+            from arms_bt.dsl.fmt_command import run_fmt
+
+            return run_fmt(args.files, args.check)
         if args.command == "render":
             return render_command.run(args)
         return _session(args)

@@ -34,6 +34,7 @@ class Request:
     report: Path | None = None
     rerun: Path | None = None  # write a rerun recording here
     spawn: bool = False  # or stream it to a live rerun viewer
+    realtime: bool = False  # execute no faster than real time
 
 
 def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
@@ -117,6 +118,8 @@ class Session:
         root, plan = self.verify()
         self.report.status = "failure"
         t0 = time.perf_counter()
+        if self.request.realtime:
+            self.sim.realtime()
         self.executor = Executor(self.ctx, plan, PhysicalWorld(self.sim, self.estimator),
                                  on_event=self.recorder.log_event if self.recorder else None)
         try:

@@ -60,3 +60,24 @@ def test_verify_records_the_candidates(tmp_path, command):
     rrd = tmp_path / "v.rrd"
     assert main([command, str(TASK), "--seed", "2", "--rerun", str(rrd)]) == 0
     assert "candidates" in _entities(rrd)
+
+
+def test_ctrl_c_in_a_real_run_leaves_report_and_recording(tmp_path):
+    """A real SIGINT to the process while it executes at real-time pace."""
+    import signal
+    import time
+
+    rrd, report = tmp_path / "cut.rrd", tmp_path / "cut.json"
+    proc = subprocess.Popen([sys.executable, "-m", "arms_bt.cli", "run", str(TASK), "--realtime", "--rerun", str(rrd),
+                             "--report", str(report)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not rrd.exists() and time.monotonic() < deadline:  # the recording starts with verification
+        time.sleep(0.1)
+    time.sleep(2.0)  # well into the grasp, which alone takes longer at real-time pace
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    r = json.loads(report.read_text())
+    assert r["status"] == "interrupted" and r["events"]
+    assert "/world/robot/left/link3" in _entities(rrd)

@@ -33,10 +33,10 @@ from arms_bt.dsl.ast import (
     walk,
 )
 from arms_bt.dsl.braces import MAX_DEPTH
-from arms_bt.dsl.checker import CheckResult, check_file, check_program, check_source
+from arms_bt.dsl.checker import CheckResult, check_bytes, check_file, check_program, check_source
 from arms_bt.dsl.diagnostics import CODES, Diagnostic, format_diagnostic, to_json
 from arms_bt.dsl.expand import effective_options, expand_task
-from arms_bt.dsl.fmt import format_program
+from arms_bt.dsl.fmt import FormatResult, format_bytes, format_program
 from arms_bt.dsl.parser import ParseResult, parse, parse_source
 
 __all__ = [
@@ -51,6 +51,7 @@ __all__ = [
     "Diagnostic",
     "Estimate",
     "Expanded",
+    "FormatResult",
     "Linked",
     "Name",
     "Option",
@@ -61,11 +62,13 @@ __all__ = [
     "Span",
     "Stmt",
     "Task",
+    "check_bytes",
     "check_file",
     "check_program",
     "check_source",
     "effective_options",
     "expand_task",
+    "format_bytes",
     "format_diagnostic",
     "format_program",
     "parse",

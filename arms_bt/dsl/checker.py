@@ -7,6 +7,7 @@ checked without changing this module. All traversals are iterative.
 
 from __future__ import annotations
 
+import codecs
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,7 +22,7 @@ from arms_bt.manipulation import behaviours
 from arms_bt.manipulation.behaviours import NODE_OPTIONS, BehaviourSpec, OptionSpec
 from arms_bt.scene.declaration import SceneDeclaration, find_scene, load_declaration, search_dirs
 
-__all__ = ["CheckResult", "check_file", "check_program", "check_source"]
+__all__ = ["CheckResult", "check_bytes", "check_file", "check_program", "check_source", "decode_source"]
 
 
 @dataclass(frozen=True)
@@ -350,6 +351,33 @@ def check_source(source: str, path: Path | str = "<string>") -> CheckResult:
     return CheckResult(checked.program, checked.scene, diags, source)
 
 
+def decode_source(data: bytes, path: Path | str) -> tuple[str, Diagnostic | None]:
+    """The text of a task file's bytes (a UTF-8 byte-order mark skipped), or an E050 at the first bad byte.
+
+    When the bytes are not UTF-8 the text is decoded with replacement
+    characters, for showing the diagnostic's line.
+    """
+    bom = len(codecs.BOM_UTF8) if data.startswith(codecs.BOM_UTF8) else 0
+    body = data[bom:]
+    try:
+        return body.decode("utf-8"), None
+    except UnicodeDecodeError as exc:
+        good = body[: exc.start].decode("utf-8")
+        index = LineIndex(good + " ")
+        span = index.span(len(good), len(good) + 1)
+        message = f"the file is not UTF-8: byte 0x{body[exc.start]:02x} at offset {exc.start + bom} cannot be decoded"
+        diag = Diagnostic(str(path), span, "error", "E050", message, "save the file as UTF-8")
+        return body.decode("utf-8", errors="replace"), diag
+
+
+def check_bytes(data: bytes, path: Path | str = "<string>") -> CheckResult:
+    """Check the raw bytes of a task file as if read from ``path``; non-UTF-8 bytes are an E050 diagnostic."""
+    source, bad = decode_source(data, path)
+    if bad is not None:
+        return CheckResult(None, None, (bad,), source)
+    return check_source(source, path)
+
+
 def check_file(path: Path | str) -> CheckResult:
     """Read ``path`` and check it; an unreadable or non-UTF-8 file is a diagnostic too."""
     path = Path(path)
@@ -357,15 +385,4 @@ def check_file(path: Path | str) -> CheckResult:
         data = path.read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read {path}: {exc.strerror or exc}") from exc
-    try:
-        source = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        good = data[: exc.start].decode("utf-8")
-        index = LineIndex(good + " ")
-        span = index.span(len(good), len(good) + 1)
-        message = f"the file is not UTF-8: byte 0x{data[exc.start]:02x} at offset {exc.start} cannot be decoded"
-        diag = Diagnostic(str(path), span, "error", "E050", message, "save the file as UTF-8")
-        return CheckResult(None, None, (diag,), data.decode("utf-8", errors="replace"))
-    if source.startswith("\ufeff"):
-        source = source[1:]
-    return check_source(source, path)
+    return check_bytes(data, path)

@@ -3,8 +3,15 @@
 One statement per line, four spaces per level, options as ``with k=v, ...``
 on the line of their statement or closing brace, one blank line between
 top-level items, single blank lines inside blocks kept where the source had
-them. Comments stay with the line they were on or before. Formatting is
-idempotent and leaves the meaning of the file unchanged.
+them. Comments stay with the line they were on or before (a statement
+written over several lines keeps its first comment at the end of its line;
+the others follow it on lines of their own). Formatting is idempotent and
+leaves the meaning of the file unchanged.
+
+:func:`format_program` formats text; :func:`format_bytes` formats a file's
+bytes as ``arms-bt fmt`` does (located E050/syntax diagnostics instead of an
+exception, the file's line ending and byte-order mark kept, the result
+checked against the source before it is returned).
 """
 
 from __future__ import annotations
@@ -15,10 +22,12 @@ from pathlib import Path
 from typing import cast
 
 from arms_bt.dsl import ast as a
-from arms_bt.dsl.parser import get_parser, parse_source
-from arms_bt.errors import InputError
+from arms_bt.dsl.checker import decode_source
+from arms_bt.dsl.diagnostics import Diagnostic
+from arms_bt.dsl.parser import lex_all, parse_source
+from arms_bt.errors import InputError, InternalError
 
-__all__ = ["format_program"]
+__all__ = ["FormatResult", "format_bytes", "format_program"]
 
 _INDENT = "    "
 
@@ -76,7 +85,7 @@ class _Layout:
     def _tokens(self) -> None:
         stack: list[int] = []
         last_code_line = 0
-        for token in get_parser().lex(self.source, dont_ignore=True):
+        for token in lex_all(self.source):
             if token.type == "WS":
                 continue
             line = token.line or 0
@@ -130,9 +139,14 @@ class _Layout:
         for line, text, trailing in self.comments:
             if trailing and self.lines:
                 i = max(bisect.bisect_right(origins, line) - 1, 0)
-                self.lines[i].trailing.append(text)
-                continue
-            i = bisect.bisect_right(origins, line)
+                if not self.lines[i].trailing:
+                    self.lines[i].trailing.append(text)
+                    continue
+                # another comment inside a statement written over several lines: on its own line after the
+                # statement, as a comment before the next line (line 0: never a blank line before it)
+                i, line = i + 1, 0
+            else:
+                i = bisect.bisect_right(origins, line)
             (self.lines[i].leading if i < len(self.lines) else tail).append((line, text))
         out: list[str] = []
         previous = ""
@@ -155,8 +169,7 @@ class _Layout:
         return "\n".join(out).rstrip() + "\n" if out else ""
 
 
-def format_program(source: str, path: Path | str = "<string>") -> str:
-    """``source`` in the canonical layout; raises :class:`InputError` if it has syntax errors."""
+def _layout(source: str, path: Path | str) -> _Layout:
     parsed = parse_source(source, path)
     errors = [d for d in parsed.diagnostics if d.severity == "error"]
     if errors or parsed.program is None:
@@ -168,4 +181,67 @@ def format_program(source: str, path: Path | str = "<string>") -> str:
     items: list[a.Task | a.Define | a.Name] = [*program.scenes, *program.tasks, *program.defines]
     for node in sorted(items, key=lambda n: n.span.start):
         layout.item(node)
-    return layout.render()
+    return layout
+
+
+def format_program(source: str, path: Path | str = "<string>") -> str:
+    """``source`` in the canonical layout; raises :class:`InputError` if it has syntax errors."""
+    return _layout(source, path).render()
+
+
+@dataclass(frozen=True)
+class FormatResult:
+    """One file through the formatter (what ``arms-bt fmt`` does with it).
+
+    ``formatted`` is ``None`` when the file cannot be formatted; then
+    ``diagnostics`` says why (syntax errors, located in ``source``).
+    ``data`` is what the file should hold: the formatted text with the
+    file's own line ending (``\\r\\n`` if its first line ended so) and its
+    byte-order mark, if it had one.
+    """
+
+    path: Path | str
+    original: bytes
+    source: str
+    formatted: str | None
+    diagnostics: tuple[Diagnostic, ...] = ()
+    data: bytes = b""
+    stable: bool = True
+    """Whether formatting the result again changes nothing (always, unless the formatter has a bug)."""
+
+    @property
+    def changed(self) -> bool:
+        return self.formatted is not None and self.data != self.original
+
+
+def _comments(layout: _Layout) -> list[str]:
+    return sorted(text for _, text, _ in layout.comments)
+
+
+def format_bytes(data: bytes, path: Path | str = "<string>") -> FormatResult:
+    """Format the raw bytes of a task file; never raises for bad input.
+
+    As a guard against a formatter bug destroying a file, the result is
+    parsed again and must have the same statements, names and options, and
+    the same comments, as the source: otherwise :class:`InternalError`.
+    """
+    source, bad = decode_source(data, path)
+    if bad is not None:
+        return FormatResult(path, data, source, None, (bad,))
+    try:
+        layout = _layout(source, path)
+    except InputError as exc:
+        return FormatResult(path, data, source, None, exc.diagnostics)
+    formatted = layout.render()
+    try:
+        again = _layout(formatted, path)
+    except InputError as exc:
+        raise InternalError(f"formatting {path} gave text that does not parse: {exc}") from None
+    if [ln.text for ln in again.lines] != [ln.text for ln in layout.lines] or _comments(again) != _comments(layout):
+        raise InternalError(f"formatting {path} would change its meaning or lose a comment; the file is left as it is")
+    text = formatted
+    first_end = source.find("\n")
+    if first_end > 0 and source[first_end - 1] == "\r":
+        text = text.replace("\n", "\r\n")
+    bom = b"\xef\xbb\xbf" if data.startswith(b"\xef\xbb\xbf") else b""
+    return FormatResult(path, data, source, formatted, (), bom + text.encode("utf-8"), again.render() == formatted)

@@ -20,6 +20,7 @@ from typing import Any
 
 from lark import Lark, Token, Transformer_NonRecursive, Tree, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from lark.lexer import LexerThread
 from lark.parsers.lalr_interactive_parser import InteractiveParser
 
 from arms_bt.dsl import ast as a
@@ -28,7 +29,7 @@ from arms_bt.dsl.braces import BraceScan, scan_braces
 from arms_bt.dsl.diagnostics import Diagnostic, LineIndex, sort_diagnostics
 from arms_bt.errors import InputError
 
-__all__ = ["ParseResult", "get_parser", "parse", "parse_source"]
+__all__ = ["ParseResult", "get_parser", "lex_all", "parse", "parse_source"]
 
 _LOOKAHEAD = 6
 _QUIET_AFTER_ERROR = 3
@@ -42,6 +43,17 @@ def get_parser() -> Lark:
         "task.lark", rel_to=__file__, parser="lalr", lexer="contextual",
         propagate_positions=True, maybe_placeholders=True,
     )
+
+
+@functools.lru_cache(maxsize=1)
+def _full_lexer() -> Any:
+    return get_parser()._build_lexer(dont_ignore=True)
+
+
+def lex_all(source: str) -> Iterator[Token]:
+    """Every token of ``source``, whitespace and comments included (``Lark.lex(dont_ignore=True)``, but with
+    the lexer built once rather than on every call). Raises lark's ``UnexpectedCharacters`` on a bad character."""
+    return LexerThread.from_text(_full_lexer(), source).lex(None)  # type: ignore[no-any-return]
 
 
 def _span(item: Any) -> a.Span:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
 import mujoco
@@ -24,6 +25,7 @@ class Simulation:
         self.seed = seed
         self.steps = 0
         self.observers: list[Callable[[mujoco.MjData], None]] = []  # called after every step() (a recorder)
+        self._pace: tuple[float, float] | None = None  # (sim time, wall time) at which real-time pacing began
         self._place_seeded(np.random.default_rng(seed))
         for arm in scene.arms.values():
             self.data.qpos[arm.qpos_adr] = scene.home
@@ -50,11 +52,19 @@ class Simulation:
             mujoco.mju_axisAngle2Quat(q, np.array([0.0, 0.0, 1.0]), yaw)
             self.data.qpos[a + 3 : a + 7] = q
 
+    def realtime(self) -> None:
+        """From now on, never run ahead of the wall clock (to watch a run live)."""
+        self._pace = (self.time, time.perf_counter())
+
     def step(self, n: int = 1) -> None:
         mujoco.mj_step(self.model, self.data, nstep=n)
         self.steps += n
         for observe in self.observers:
             observe(self.data)
+        if self._pace is not None:
+            ahead = (self.time - self._pace[0]) - (time.perf_counter() - self._pace[1])
+            if ahead > 0.01:
+                time.sleep(ahead)
 
     def run(self, seconds: float) -> None:
         self.step(max(1, int(round(seconds / self.model.opt.timestep))))

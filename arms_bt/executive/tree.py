@@ -72,12 +72,14 @@ def compile_task(task: a.Task) -> TaskRoot:
     root.node_id = task.name.text
     # Iterative over an explicit stack: the checker bounds depth, but deep trees must not recurse.
     stack: list[tuple[py_trees.composites.Composite, tuple[a.Stmt, ...], NodeOptions]] = [(root, task.body, NodeOptions())]
+    seen: dict[tuple[str, str], int] = {}  # (parent id, name) -> siblings of that name so far: "#2" for the second
     while stack:
         parent, body, opts = stack.pop()
         for stmt in body:
             node, inner, inner_opts = _node(stmt, opts)
             target = node.decorated if isinstance(node, py_trees.decorators.Decorator) else node
-            target.node_id = _unique_id(parent, target.name)
+            seen[(parent.node_id, target.name)] = count = seen.get((parent.node_id, target.name), 0) + 1
+            target.node_id = f"{parent.node_id}/{target.name}" + (f"#{count}" if count > 1 else "")
             if node is not target:
                 node.node_id = f"{target.node_id} [{node.name.split()[0]}]"
             parent.add_child(node)
@@ -92,18 +94,6 @@ def node_path(node: py_trees.behaviour.Behaviour) -> str:
     if own:
         return own
     return f"{node_path(node.parent)}/{node.name}" if node.parent is not None else node.name
-
-
-def _unique_id(parent: py_trees.behaviour.Behaviour, name: str) -> str:
-    siblings = [c for c in parent.children]
-    same = [c for c in siblings if getattr(c, "node_id", None) and _label(c) == name]
-    suffix = f"#{len(same) + 1}" if same else ""
-    return f"{parent.node_id}/{name}{suffix}"
-
-
-def _label(node: py_trees.behaviour.Behaviour) -> str:
-    target = node.decorated if isinstance(node, py_trees.decorators.Decorator) else node
-    return target.name
 
 
 def _node(stmt: a.Stmt, opts: NodeOptions) -> tuple[py_trees.behaviour.Behaviour, tuple[a.Stmt, ...], NodeOptions]:

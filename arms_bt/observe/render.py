@@ -128,15 +128,24 @@ def _graph(root: py_trees.behaviour.Behaviour, *, collapse: bool,
             if isinstance(node, BehSeq) and node.blackbox_level == common.BlackBoxLevel.NOT_A_BLACKBOX:
                 node.blackbox_level = common.BlackBoxLevel.COMPONENT
                 marked.append(node)
+    # Export under unique names (the node paths): py_trees de-duplicates equal names by a linear
+    # search per node, which makes a tree with thousands of same-named leaves take hours.
+    paths = {node: node_path(node) for node in root.iterate()}
+    original = {node: node.name for node in paths}
     try:
+        for node, path in paths.items():
+            node.name = path
         graph = py_trees.display.dot_tree(root, visibility_level=level)
-        names = _dot_names(root, level)
     finally:
+        for node, name in original.items():
+            node.name = name
         for node in marked:
             node.blackbox_level = common.BlackBoxLevel.NOT_A_BLACKBOX
+    by_path = {path: node for node, path in paths.items()}
     nodes = {_unquote(n.get_name()): n for n in graph.get_nodes() if _unquote(n.get_name()) not in ("graph", "node", "edge")}
-    if set(nodes) != set(names):  # py_trees changed how it names dot nodes
-        raise ArmsBtError(f"py_trees' dot export named {len(nodes)} nodes, expected {len(names)}: cannot style the tree")
+    if not set(nodes) <= set(by_path):  # py_trees changed how it names dot nodes
+        raise ArmsBtError(f"py_trees' dot export named {len(nodes)} nodes that are not the tree's: cannot style the tree")
+    names = {path: by_path[path] for path in nodes}
 
     ids = {name: node_path(b) for name, b in names.items()}
     outcomes, reasons, unmatched = _outcomes(root, report) if report is not None else ({}, {}, [])
@@ -202,29 +211,6 @@ def _pydot() -> Any:
     import pydot
 
     return pydot
-
-
-def _dot_names(root: py_trees.behaviour.Behaviour, level: Any) -> dict[str, py_trees.behaviour.Behaviour]:
-    """The dot node name py_trees' ``dot_tree`` gives each behaviour it draws (its behaviour_id_name_map, reversed).
-
-    The same walk as ``dot_tree``: pre-order, children drawn only while the
-    visibility level is below the node's blackbox level, a name made unique
-    by appending ``*`` in the order the nodes are reached.
-    """
-    names: dict[str, py_trees.behaviour.Behaviour] = {root.name: root}
-    stack = [iter(root.children)] if level < root.blackbox_level else []
-    while stack:
-        child = next(stack[-1], None)
-        if child is None:
-            stack.pop()
-            continue
-        name = child.name
-        while name in names:
-            name += "*"
-        names[name] = child
-        if child.children and level < child.blackbox_level:
-            stack.append(iter(child.children))
-    return names
 
 
 def _unquote(name: str) -> str:

@@ -95,3 +95,109 @@ def test_empty_and_blank_files() -> None:
 def test_nul_and_control_characters() -> None:
     result = check(HEAD + "task t {\x00 estimate estimate \x07}\n")
     assert [(d.code, d.span.line, d.span.column) for d in result.diagnostics] == [("E001", 2, 9), ("E001", 2, 29)]
+
+
+# --- big and deep files all the way through: compile, render, tick ------------------------------------------------
+
+ONE_OBJECT = [f"beh {b}({o}){arm}" for b in ("power_grasp", "pinch_grasp", "tool_use_grasp")
+              for o in ("block", "tray", "table") for arm in ("", " arm left", " arm right")]
+TWO_OBJECTS = [f"beh {b}({o}, {s}){arm}" for b in ("place", "remove_nut") for o in ("block", "tray", "table")
+               for s in ("block", "tray", "table") for arm in ("", " arm left", " arm right")]
+BEHS = ONE_OBJECT + TWO_OBJECTS
+
+
+def ten_thousand_line_file(routes: int = 100, per_route: int = 30) -> str:
+    """10,000 lines, 3,000 behs in one task: a choose of 100 routes, each a choose of 30 commented behs.
+
+    Every alternative fails without an executor and none is retried, so one tick reaches every beh.
+    """
+    lines = ["task big {", "    choose {"]
+    k = 0
+    for r in range(routes):
+        lines += [f"        route r{r} {{", "            choose {"]
+        for _ in range(per_route):
+            lines += [f"                # step {k}", f"                {BEHS[k % len(BEHS)]} with timeout={k % 9 + 1}s", ""]
+            k += 1
+        lines += ["            } with tolerance=1cm, retry=0", "        }"]
+    lines += ["    } with max_candidates=4", "}"]
+    head = [HEAD.rstrip("\n"), "# " + "-" * 70]
+    return "\n".join(head + ["#"] * (10_000 - len(head) - len(lines)) + lines) + "\n"
+
+
+def test_ten_thousand_lines_compile_render_and_tick(tmp_path: Path) -> None:
+    import py_trees
+    from fuzz_support import tick_to_failure
+
+    from arms_bt.dsl import expand_task
+    from arms_bt.executive.tree import BehSeq, compile_task
+    from arms_bt.observe.render import render
+
+    source = ten_thousand_line_file()
+    assert source.count("\n") == 10_000
+    result = check(source)
+    assert result.ok and result.program is not None, result.diagnostics
+    root = compile_task(expand_task(result.program, "big"))
+    behs = [n for n in root.iterate() if isinstance(n, BehSeq)]
+    assert len(behs) == 3_000
+    last = behs[-1].options
+    assert (last.timeout, last.tolerance, last.retry, last.max_candidates) == (2_999 % 9 + 1, 0.01, 0, 4)
+    # py_trees' dot export takes time cubic in the number of same-named nodes (15,000 atomic leaves here), so
+    # the picture of the whole tree is drawn collapsed; test_deepest_nesting_... draws every leaf of a deep one
+    out = render(root, tmp_path / "big.dot", collapse=True).path
+    text = out.read_text(encoding="utf-8")
+    assert text.startswith("digraph") and text.count("arms_bt") == 0 and "step" not in text
+    assert text.count("atomic tasks hidden") == 3_000
+    assert tick_to_failure(root) == 1
+    assert all(b.status == py_trees.common.Status.FAILURE for b in behs)
+    assert all("no executor" in b.children[0].feedback_message for b in behs)
+
+
+def deepest(levels: int = MAX_DEPTH) -> str:
+    """A task nested exactly ``levels`` deep (its body is level 1): seq, linked, choose and route blocks, then a call."""
+    cycle = [("seq {", "} with retry=1", 1), ("linked {", "}", 1), ("choose { route r {", "} }", 2)]
+    opening, closing, depth, i = [], [], 1, 0
+    while depth + cycle[i % 3][2] <= levels - 1:  # the call adds the last level
+        open_, close, adds = cycle[i % 3]
+        opening.append(open_)
+        closing.append(close)
+        depth, i = depth + adds, i + 1
+    while depth < levels - 1:
+        opening.append("seq {")
+        closing.append("}")
+        depth += 1
+    return (HEAD + "task t {\n" + "\n".join(opening) + "\nleaf(block)\n" + "\n".join(reversed(closing)) + "\n}\n"
+            + "define leaf(x) {\n    beh power_grasp(x) arm right with retry=1\n    beh place(x, tray)\n}\n")
+
+
+def test_deepest_nesting_compiles_renders_every_node_and_ticks(tmp_path: Path) -> None:
+    from fuzz_support import tick_to_failure
+
+    from arms_bt.dsl import expand_task
+    from arms_bt.executive.tree import compile_task
+    from arms_bt.observe.render import dot_graph, render
+
+    result = check(deepest())
+    assert result.ok and result.program is not None, result.diagnostics
+    assert [c for c, _, _ in codes(deepest(MAX_DEPTH + 1))] == ["E041"]
+    root = compile_task(expand_task(result.program, "t"))
+    depth, node = 0, root
+    while node.children:
+        node, depth = node.children[0], depth + 1
+    assert depth > MAX_DEPTH  # the blocks, the call, the beh's retry decorator and its atomic leaf
+    assert render(root, tmp_path / "deep.dot").path.read_text(encoding="utf-8").startswith("digraph")
+    ids = [n.get("id") for n in dot_graph(root).get_nodes() if n.get("id")]
+    assert len(ids) == len(list(root.iterate())) and sum(i.endswith("/MOVE FOR BEHAVIOR") for i in ids) == 2
+    assert tick_to_failure(root) > 1  # each retry decorator runs its beh once more on the next tick
+
+
+def test_commands_on_a_thousand_levels_are_located(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from arms_bt.cli import main
+
+    path = tmp_path / "deep.task"
+    path.write_text(nested(1_000))
+    for command in (["check", str(path)], ["render", str(path), "-o", str(tmp_path / "deep.dot")],
+                    ["verify", str(path)], ["fmt", "--check", str(path)]):
+        assert main(command) == 2, command
+        err = capsys.readouterr().err
+        assert f"{path}:{MAX_DEPTH + 2}:5: error[E041]" in err and "Traceback" not in err, (command, err)
+    assert not (tmp_path / "deep.dot").exists()
