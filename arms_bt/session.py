@@ -114,6 +114,7 @@ class Session:
         from arms_bt.executive.execute import Executor, tick_to_end
         from arms_bt.executive.success import check_placed
         from arms_bt.executive.worlds import PhysicalWorld
+        from arms_bt.manipulation.behaviours import REGISTRY
 
         root, plan = self.verify()
         self.report.status = "failure"
@@ -130,7 +131,8 @@ class Session:
             self.report.events = [e.__dict__ for e in self.executor.events]
         self.sim.hold()
         self.sim.run(0.5)
-        checks = [check_placed(self.sim, s.objects[0], s.objects[1]) for s in plan.steps.values() if len(s.objects) == 2]
+        final_places = {s.objects[0]: s.objects[1] for s in self.executor.steps.values() if REGISTRY[s.behaviour].kind == "place"}
+        checks = [check_placed(self.sim, obj, surface) for obj, surface in final_places.items()]  # each object's last place
         self.report.final_check = [c.__dict__ | {"ok": c.ok} for c in checks]
         if status.value != "SUCCESS":
             f = self.executor.failure
