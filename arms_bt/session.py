@@ -17,6 +17,7 @@ import numpy as np
 from arms_bt.dsl.checker import check_file
 from arms_bt.dsl.expand import expand_task
 from arms_bt.errors import InputError, TaskFailed
+from arms_bt.executive.plan import Failure
 from arms_bt.observe.report import Report
 
 if TYPE_CHECKING:
@@ -92,9 +93,7 @@ class Session:
         self.report.timings["verify"] = round(time.perf_counter() - t0, 4)
         self.report.add_plan(plan)
         if plan.final is None:
-            last = plan.failures[-1] if plan.failures else None
-            self.report.failure = {"node": last.node, "reason": last.reason, "counts": last.counts} if last else {
-                "node": root.node_id, "reason": "nothing to verify", "counts": {}}
+            self.report.set_failure(plan.failures[-1] if plan.failures else Failure(root.node_id, "nothing to verify", {}))
             raise TaskFailed(f"verification failed at {self.report.failure['node']}: {self.report.failure['reason']}")
         self.report.status = "success"
         return root, plan
@@ -135,14 +134,12 @@ class Session:
         checks = [check_placed(self.sim, obj, surface) for obj, surface in final_places.items()]  # each object's last place
         self.report.final_check = [c.__dict__ | {"ok": c.ok} for c in checks]
         if status.value != "SUCCESS":
-            f = self.executor.failure
-            self.report.failure = {"node": f.node, "reason": f.reason, "counts": f.counts} if f else {
-                "node": root.node_id, "reason": "the tree failed", "counts": {}}
+            self.report.set_failure(self.executor.failure or Failure(root.node_id, "the tree failed", {}))
             raise TaskFailed(f"execution failed at {self.report.failure['node']}: {self.report.failure['reason']}")
         bad = [c for c in checks if not c.ok]
         if bad:
             c = bad[0]
             why = ", ".join(w for w, ok in (("not inside", c.inside), ("not at rest", c.at_rest), ("touched by a hand", c.untouched)) if not ok)
-            self.report.failure = {"node": root.node_id, "reason": f"final check: {c.object} on {c.surface}: {why}", "counts": {}}
+            self.report.set_failure(Failure(root.node_id, f"final check: {c.object} on {c.surface}: {why}", {}))
             raise TaskFailed(self.report.failure["reason"])
         self.report.status = "success"

@@ -126,6 +126,7 @@ class Verifier:
             reason = f"no collision-free path within the timeout for {counts[NO_PATH]} of {total} candidates"
         else:
             reason = f"{EMPTY_SET}: all {total} candidates rejected"
+        self.failures.pop(beh.node_id, None)  # re-inserted: the last node to fail comes last
         self.failures[beh.node_id] = Failure(beh.node_id, reason, dict(sorted(counts.items())))
 
     def _beh(self, beh: BehSeq, world: WorldState) -> Iterator[Solution]:

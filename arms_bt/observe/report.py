@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from arms_bt.executive.plan import Plan
+from arms_bt.executive.plan import Failure, Plan
 
 
 @dataclass
@@ -38,6 +38,9 @@ class Report:
         ]
         self.routes = dict(plan.routes)
         self.route_failures = [asdict(f) for f in plan.failures]
+
+    def set_failure(self, failure: Failure) -> None:
+        self.failure = asdict(failure)
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), indent=2, sort_keys=False) + "\n"
