@@ -11,7 +11,7 @@ import argparse
 import json
 import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -30,6 +30,20 @@ class _Parser(argparse.ArgumentParser):
         self.print_usage(sys.stderr)
         print(f"arms-bt: error: {message}", file=sys.stderr)
         raise SystemExit(EXIT_INPUT)
+
+
+def _non_negative(kind: type[int] | type[float]) -> Callable[[str], int | float]:
+    def parse(text: str) -> int | float:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        if not value >= 0:  # also rejects nan
+            raise argparse.ArgumentTypeError(f"must be 0 or more: {text!r}")
+        return value
+
+    parse.__name__ = kind.__name__
+    return parse
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -55,8 +69,9 @@ def _parser() -> argparse.ArgumentParser:
         s = sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
         s.add_argument("file", type=Path, metavar="FILE")
         s.add_argument("--task", help="the task to use when the file holds several")
-        s.add_argument("--seed", type=int, default=0, help="seeds object placement, noise and planning (default 0)")
-        s.add_argument("--noise", type=float, default=0.0, metavar="METRES", help="estimator's position noise per axis [m] (default 0)")
+        s.add_argument("--seed", type=_non_negative(int), default=0, help="seeds object placement, noise and planning (default 0)")
+        s.add_argument("--noise", type=_non_negative(float), default=0.0, metavar="METRES",
+                       help="estimator's position noise per axis [m] (default 0)")
         s.add_argument("--report", type=Path, metavar="OUT.json", help="write the JSON report here")
         s.add_argument("--rerun", type=Path, metavar="OUT.rrd", help="write a rerun recording here")
         s.add_argument("--spawn", action="store_true", help="stream the recording to a live rerun viewer instead")
@@ -121,6 +136,11 @@ def _summary(report: Report) -> None:
 def _session(args: argparse.Namespace) -> int:
     from arms_bt.session import Request, Session
 
+    for out in (args.report, args.rerun):  # fail before the work, not after it
+        if out is not None and not out.parent.is_dir():
+            raise InputError(f"{out}: the folder {out.parent} does not exist")
+        if out is not None and out.is_dir():
+            raise InputError(f"{out} is a folder, not a file")
     request = Request(args.file, args.task, args.seed, args.noise, args.report, args.rerun, args.spawn,
                       realtime=getattr(args, "realtime", False))
     session = Session(request, args.command)

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["ArmsBtError", "InputError", "InternalError", "TaskFailed"]
+__all__ = ["ArmsBtError", "InputError", "InternalError", "TaskFailed", "Unsupported"]
 
 
 class ArmsBtError(Exception):
@@ -36,3 +36,11 @@ class TaskFailed(ArmsBtError):
 
 class InternalError(ArmsBtError):
     """A bug in arms-bt: something that its own checks should have prevented."""
+
+
+class Unsupported(ArmsBtError):
+    """A valid request arms-bt cannot carry out yet: a behaviour with no motion, an object with no manipulation set.
+
+    Verification records it as the reason the node fails (so a ``choose`` can fall back to another route);
+    at the top it means exit status 1.
+    """

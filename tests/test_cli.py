@@ -132,3 +132,18 @@ def test_far_left_block_only_the_left_arm_reaches(tmp_path, capsys):
     failure = json.loads(report.read_text())["failure"]
     assert failure["node"] == "t/linked/power_grasp(block) arm right"
     assert failure["counts"].get("no IK", 0) + failure["counts"].get("in collision", 0) == 8
+
+
+@pytest.mark.parametrize("args", [["--noise", "-0.1"], ["--seed", "-1"], ["--seed", "two"], ["--report", "/no/such/dir/r.json"]])
+def test_bad_options_are_bad_input(args, capsys):
+    assert main(["verify", str(TASK), *args]) == 2
+    err = capsys.readouterr().err
+    assert "arms-bt" in err and "Traceback" not in err
+
+
+def test_behaviour_without_motion_cannot_be_verified(tmp_path, capsys):
+    f = tmp_path / "pinch.task"
+    f.write_text('scene "tabletop"\ntask t {\n    beh pinch_grasp(block)\n}\n')
+    assert main(["check", str(f)]) == 0  # the language knows it
+    assert main(["verify", str(f)]) == 1  # arms-bt cannot do it yet, and says so
+    assert "pinch_grasp" in capsys.readouterr().err

@@ -44,3 +44,17 @@ def test_seq_commits_to_the_first_grasp(tmp_path):
         session.verify()
     assert session.report.behaviours == []
     assert session.report.failure["node"] == "t/seq/place(block, tray) arm left"
+
+
+@pytest.mark.parametrize(
+    ("statement", "reason"),
+    [("beh pinch_grasp(block)", "no motion yet"), ("beh power_grasp(tray)", "no manipulation set for power_grasp(tray)")],
+)
+def test_what_cannot_be_done_yet_fails_its_node_and_falls_back(tmp_path, statement, reason):
+    f = tmp_path / "fallback.task"
+    f.write_text(f'scene "tabletop"\ntask t {{\n    choose {{\n        {statement}\n'
+                 '        linked { beh power_grasp(block)\n                 beh place(block, tray) }\n    }\n}\n')
+    session = Session(Request(f, None, seed=0), "verify")
+    _, plan = session.verify()
+    assert plan.routes == {"t/choose": "linked"}
+    assert any(reason in fail.reason for fail in plan.failures)

@@ -18,6 +18,7 @@ from collections.abc import Iterator
 import numpy as np
 import py_trees
 
+from arms_bt.errors import Unsupported
 from arms_bt.executive.atomic import generate_manipulation_set, plan_arm_to_pose
 from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.plan import EMPTY_SET, IN_COLLISION, NO_PATH, PLANNED, BehStep, Failure, Plan, Tried
@@ -100,7 +101,11 @@ class Verifier:
         opts = beh.options
         for arm in self.arms_for(beh, world):
             t0 = time.perf_counter()
-            result = generate_manipulation_set(self.ctx, world, beh.behaviour, beh.objects, arm, opts.max_candidates)
+            try:
+                result = generate_manipulation_set(self.ctx, world, beh.behaviour, beh.objects, arm, opts.max_candidates)
+            except Unsupported as exc:
+                self._fail(beh, str(exc), counts)
+                return
             counts.update(result.counts)
             tried = self.tried.setdefault(beh.node_id, [])
             tried.extend(result.rejected)
@@ -126,6 +131,9 @@ class Verifier:
             reason = f"no collision-free path within the timeout for {counts[NO_PATH]} of {total} candidates"
         else:
             reason = f"{EMPTY_SET}: all {total} candidates rejected"
+        self._fail(beh, reason, counts)
+
+    def _fail(self, beh: BehSeq, reason: str, counts: Counter[str]) -> None:
         self.failures.pop(beh.node_id, None)  # re-inserted: the last node to fail comes last
         self.failures[beh.node_id] = Failure(beh.node_id, reason, dict(sorted(counts.items())))
 

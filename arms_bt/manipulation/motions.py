@@ -14,7 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
-from arms_bt.errors import InputError
+from arms_bt.errors import Unsupported
 from arms_bt.manipulation.behaviours import REGISTRY
 from arms_bt.manipulation.sets import Candidate, load_set
 from arms_bt.scene.model import GRIP_CLOSED, GRIP_OPEN, SceneModel
@@ -70,7 +70,7 @@ class PlaceMotion:
     def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
         obj, surface = objects
         if surface not in scene.surfaces:
-            raise InputError(f"{surface!r} has no surface to place on (the scene defines a site {surface}_surface for those that do)")
+            raise Unsupported(f"{surface!r} has no surface to place on (the scene defines a site {surface}_surface for those that do)")
         return load_set(obj, "place", surface).candidates
 
     def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
@@ -90,10 +90,10 @@ class PlaceMotion:
 
 
 def motion_of(behaviour: str) -> Motion:
-    """The motion of a registered behaviour; raises InputError for one not implemented yet."""
+    """The motion of a registered behaviour; raises Unsupported for one not implemented yet."""
     spec = REGISTRY[behaviour]
     if spec.kind == "grasp" and behaviour == "power_grasp":
         return GraspMotion(behaviour)
     if spec.kind == "place":
         return PlaceMotion()
-    raise InputError(f"behaviour {behaviour!r} is in the language but has no motion yet (implemented: power_grasp, place)")
+    raise Unsupported(f"behaviour {behaviour!r} is in the language but has no motion yet (implemented: power_grasp, place)")

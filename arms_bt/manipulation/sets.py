@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from arms_bt.errors import InputError
+from arms_bt.errors import InputError, Unsupported
 from arms_bt.resources import manipulation_dir
 from arms_bt.world.pose import Mat4
 
@@ -50,17 +50,17 @@ def _read(path: Path) -> dict:
 
 
 def load_set(obj: str, behaviour: str, surface: str | None = None, root: Path | None = None) -> ManipulationSet:
-    """The offline set for (object, behaviour[, surface]); raises InputError if none was generated."""
+    """The offline set for (object, behaviour[, surface]); raises Unsupported if none was generated."""
     path = (root or manipulation_dir()) / obj / f"{behaviour}.json"
     if not path.is_file():
-        raise InputError(f"no manipulation set for {behaviour}({obj}): {path} is missing (run tools/gen_manipulation_sets.py)")
+        raise Unsupported(f"no manipulation set for {behaviour}({obj}): {path} is missing (see tools/gen_manipulation_sets.py)")
     data = _read(path)
     if surface is None:
         raw = data["candidates"]
     else:
         surfaces = data.get("surfaces", {})
         if surface not in surfaces:
-            raise InputError(
+            raise Unsupported(
                 f"no manipulation set for {behaviour}({obj}, {surface}): {path} knows the surfaces {', '.join(sorted(surfaces))}"
             )
         raw = surfaces[surface]
