@@ -13,7 +13,7 @@ import signal
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NoReturn
 
 from arms_bt import __version__
 from arms_bt.errors import InputError, TaskFailed
@@ -26,7 +26,7 @@ EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse's own exit status is 2 already; keep it one line
+    def error(self, message: str) -> NoReturn:  # argparse's own exit status is 2 already; keep it one line
         self.print_usage(sys.stderr)
         print(f"arms-bt: error: {message}", file=sys.stderr)
         raise SystemExit(EXIT_INPUT)

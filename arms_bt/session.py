@@ -22,8 +22,11 @@ from arms_bt.observe.report import Report
 
 if TYPE_CHECKING:
     from arms_bt.dsl.ast import Program, Task
+    from arms_bt.execution.sim import Simulation
+    from arms_bt.executive.execute import Executor
     from arms_bt.executive.plan import BehStep, Plan
     from arms_bt.executive.tree import TaskRoot
+    from arms_bt.observe.recording import Recorder
 
 
 @dataclass(frozen=True)
@@ -43,7 +46,8 @@ def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
     result = check_file(path)
     if not result.ok:
         raise InputError(f"{path}: {len(result.diagnostics)} error(s)", diagnostics=result.diagnostics)
-    program = result.program
+    program, scene = result.program, result.scene
+    assert program is not None and scene is not None  # a clean check has both
     names = [t.name.text for t in program.tasks]
     if task is None:
         if len(names) != 1:
@@ -51,7 +55,7 @@ def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
         task = names[0]
     elif task not in names:
         raise InputError(f"{path} has no task {task!r}; its tasks: {', '.join(names)}")
-    return program, expand_task(program, task), result.scene.path
+    return program, expand_task(program, task), scene.path
 
 
 class Session:
@@ -61,9 +65,9 @@ class Session:
         self.request = request
         _, self.task, self.scene_path = load_task(request.path, request.task)
         self.report = Report(self.task.name.text, str(request.path), command, request.seed, request.noise)
-        self.sim = None
-        self.executor = None
-        self.recorder = None
+        self.sim: Simulation | None = None  # set by verify(); the CLI holds its arms on an interrupt
+        self.executor: Executor | None = None
+        self.recorder: Recorder | None = None
 
     def verify(self) -> tuple[TaskRoot, Plan]:
         from arms_bt.execution.estimator import Estimator
@@ -76,25 +80,26 @@ class Session:
         t0 = time.perf_counter()
         root = compile_task(self.task)
         scene = SceneModel(self.scene_path)
-        self.sim = Simulation(scene, self.request.seed)
-        self.estimator = Estimator(self.sim, self.request.noise, self.request.seed)
+        self.sim = sim = Simulation(scene, self.request.seed)
+        self.estimator = Estimator(sim, self.request.noise, self.request.seed)
         self.ctx = PlanningContext(scene, self.request.seed)
         if self.request.rerun is not None or self.request.spawn:
             from arms_bt.observe.recording import Recorder
 
-            self.recorder = Recorder(scene, self.request.rerun, self.request.spawn, name=f"{self.task.name.text}-seed{self.request.seed}")
-            self.recorder.log_tree(root, self.sim.time)
-            self.recorder.sample(self.sim.data)
-            self.sim.observers.append(self.recorder.sample)
+            name = f"{self.task.name.text}-seed{self.request.seed}"
+            self.recorder = recorder = Recorder(scene, self.request.rerun, self.request.spawn, name=name)
+            recorder.log_tree(root, sim.time)
+            recorder.sample(sim.data)
+            sim.observers.append(recorder.sample)
         w0 = self.estimator.estimate()
         plan = Verifier(self.ctx).verify(root, w0)
         if self.recorder is not None:
-            self.recorder.log_plan(plan, self._site_positions, self.sim.time)
+            self.recorder.log_plan(plan, self._site_positions, sim.time)
         self.report.timings["verify"] = round(time.perf_counter() - t0, 4)
         self.report.add_plan(plan)
         if plan.final is None:
             self.report.set_failure(plan.failures[-1] if plan.failures else Failure(root.node_id, "nothing to verify", {}))
-            raise TaskFailed(f"verification failed at {self.report.failure['node']}: {self.report.failure['reason']}")
+            raise TaskFailed(f"verification failed at {self._failure_text()}")
         self.report.status = "success"
         return root, plan
 
@@ -116,30 +121,36 @@ class Session:
         from arms_bt.manipulation.behaviours import REGISTRY
 
         root, plan = self.verify()
+        sim = self.sim
+        assert sim is not None
         self.report.status = "failure"
         t0 = time.perf_counter()
         if self.request.realtime:
-            self.sim.realtime()
-        self.executor = Executor(self.ctx, plan, PhysicalWorld(self.sim, self.estimator),
-                                 on_event=self.recorder.log_event if self.recorder else None)
+            sim.realtime()
+        self.executor = executor = Executor(self.ctx, plan, PhysicalWorld(sim, self.estimator),
+                                            on_event=self.recorder.log_event if self.recorder else None)
         try:
-            status = tick_to_end(root, self.executor)
+            status = tick_to_end(root, executor)
         finally:
             self.report.timings["execute"] = round(time.perf_counter() - t0, 4)
-            self.report.simulated_time = round(self.sim.time, 4)
-            self.report.events = [e.__dict__ for e in self.executor.events]
-        self.sim.hold()
-        self.sim.run(0.5)
-        final_places = {s.objects[0]: s.objects[1] for s in self.executor.steps.values() if REGISTRY[s.behaviour].kind == "place"}
-        checks = [check_placed(self.sim, obj, surface) for obj, surface in final_places.items()]  # each object's last place
+            self.report.simulated_time = round(sim.time, 4)
+            self.report.events = [e.__dict__ for e in executor.events]
+        sim.hold()
+        sim.run(0.5)
+        final_places = {s.objects[0]: s.objects[1] for s in executor.steps.values() if REGISTRY[s.behaviour].kind == "place"}
+        checks = [check_placed(sim, obj, surface) for obj, surface in final_places.items()]  # each object's last place
         self.report.final_check = [c.__dict__ | {"ok": c.ok} for c in checks]
         if status.value != "SUCCESS":
-            self.report.set_failure(self.executor.failure or Failure(root.node_id, "the tree failed", {}))
-            raise TaskFailed(f"execution failed at {self.report.failure['node']}: {self.report.failure['reason']}")
+            self.report.set_failure(executor.failure or Failure(root.node_id, "the tree failed", {}))
+            raise TaskFailed(f"execution failed at {self._failure_text()}")
         bad = [c for c in checks if not c.ok]
         if bad:
             c = bad[0]
             why = ", ".join(w for w, ok in (("not inside", c.inside), ("not at rest", c.at_rest), ("touched by a hand", c.untouched)) if not ok)
             self.report.set_failure(Failure(root.node_id, f"final check: {c.object} on {c.surface}: {why}", {}))
-            raise TaskFailed(self.report.failure["reason"])
+            raise TaskFailed(f"final check: {c.object} on {c.surface}: {why}")
         self.report.status = "success"
+
+    def _failure_text(self) -> str:
+        f = self.report.failure or {}
+        return f"{f.get('node')}: {f.get('reason')}"

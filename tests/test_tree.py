@@ -8,7 +8,7 @@ import py_trees
 
 from arms_bt.dsl.checker import check_source
 from arms_bt.dsl.expand import expand_task
-from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq, TaskRoot, compile_task
+from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq, TaskRoot, compile_task, node_path
 
 ROOT = Path(__file__).resolve().parents[1]
 ATOMIC = ["ESTIMATE WORLD STATE", "GENERATE MANIPULATION SET", "PLAN ARM TO POSE", "MOVE ARM USING PLAN", "MOVE FOR BEHAVIOR"]
@@ -58,10 +58,20 @@ task t {
     behs = [n for n in root.iterate() if isinstance(n, BehSeq)]
     assert [b.arm for b in behs] == ["left", "left", "right", "right"]
     assert all(b.options.timeout == 0.5 for b in behs)
-    assert len({n.node_id for n in root.iterate() if hasattr(n, "node_id")}) == len(
-        [n for n in root.iterate() if hasattr(n, "node_id")])
-    # A plain py_trees tree: without an executor the first leaf raises, so tick only the shape visitors.
+    nodes = list(root.iterate())
+    assert len({node_path(n) for n in nodes}) == len(nodes)  # every node, leaves included, has its own id
     assert "route left_first" in py_trees.display.unicode_tree(root)
+    # A plain py_trees tree: it ticks; without an executor every leaf fails, so after each beh's one retry
+    # (the Retry decorator reports RUNNING in between) the selector has tried both routes in order.
+    tree = py_trees.trees.BehaviourTree(root)
+    tree.setup()
+    statuses = []
+    for _ in range(4):
+        tree.tick()
+        statuses.append(tuple(r.status.value for r in choose.children))
+    assert statuses[:2] == [("RUNNING", "INVALID"), ("FAILURE", "RUNNING")]  # left route first, then the right
+    assert statuses[2][1] == "FAILURE"
+    assert root.status == py_trees.common.Status.FAILURE
 
 
 def test_nearer_options_override():

@@ -44,9 +44,9 @@ class Estimator:
     def estimate(self) -> WorldState:
         sim, scene = self.sim, self.sim.scene
         objects = {}
-        for name, info in scene.objects.items():
+        for name, obj_info in scene.objects.items():
             T = sim.object_pose(name)
-            objects[name] = self._noisy(T) if info.qpos_adr is not None else T
+            objects[name] = self._noisy(T) if obj_info.qpos_adr is not None else T
         arms = {a: sim.data.qpos[info.qpos_adr].copy() for a, info in scene.arms.items()}
         grippers = {a: float(sim.data.qpos[info.finger_qpos_adr].mean()) for a, info in scene.arms.items()}
         grasps = []

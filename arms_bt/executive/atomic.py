@@ -16,6 +16,7 @@ from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.plan import IN_COLLISION, NO_IK, NO_PATH, NOT_HELD, ManipulationSetResult, Member, Tried
 from arms_bt.manipulation.behaviours import REGISTRY
 from arms_bt.manipulation.motions import motion_of
+from arms_bt.planning.joint_planner import DEFAULT_MAX_CHECKS
 from arms_bt.planning.timing import Trajectory, time_path
 from arms_bt.world.state import WorldState
 
@@ -89,14 +90,13 @@ class ArmPlanResult:
 
 
 def plan_arm_to_pose(
-    ctx: PlanningContext, world: WorldState, member: Member, timeout: float, max_checks: int | None = None
+    ctx: PlanningContext, world: WorldState, member: Member, timeout: float, max_checks: int = DEFAULT_MAX_CHECKS
 ) -> ArmPlanResult:
     """OMPL RRTConnect from the arm's values in world to member.q_pre, then toppra timing."""
     t0 = time.perf_counter()
     arm = member.arm
     checker = ctx.checker(world, arm)
-    kwargs = {} if max_checks is None else {"max_checks": max_checks}
-    result = ctx.planner[arm].plan(checker.valid, world.arms[arm], member.q_pre, timeout=timeout, **kwargs)
+    result = ctx.planner[arm].plan(checker.valid, world.arms[arm], member.q_pre, max_checks=max_checks, timeout=timeout)
     if not result.solved:
         reason = NO_PATH if "budget" in result.reason else f"{IN_COLLISION} ({result.reason})"
         return ArmPlanResult(None, None, time.perf_counter() - t0, reason)

@@ -29,13 +29,13 @@ class PlanningContext:
         for a, info in scene.arms.items():
             q[info.qpos_adr] = world.arms[a]
             q[info.finger_qpos_adr] = world.grippers[a]
-        for name, info in scene.objects.items():
-            if info.qpos_adr is not None:
+        for name, obj in scene.objects.items():
+            if obj.qpos_adr is not None:
                 T = world.objects[name]
-                q[info.qpos_adr : info.qpos_adr + 3] = T[:3, 3]
+                q[obj.qpos_adr : obj.qpos_adr + 3] = T[:3, 3]
                 quat = np.empty(4)
                 mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T[:3, :3]).reshape(9))
-                q[info.qpos_adr + 3 : info.qpos_adr + 7] = quat
+                q[obj.qpos_adr + 3 : obj.qpos_adr + 7] = quat
         return q
 
     def checker(

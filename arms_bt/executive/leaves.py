@@ -11,16 +11,19 @@ its parent's behaviour, objects and options.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import py_trees
 from py_trees.common import Status
 
+from arms_bt.executive.node import Identified
+
 if TYPE_CHECKING:
     from arms_bt.executive.execute import Executor
+    from arms_bt.executive.tree import BehSeq
 
 
-class AtomicTask(py_trees.behaviour.Behaviour):
+class AtomicTask(Identified, py_trees.behaviour.Behaviour):
     executor: Executor | None = None
 
     def setup(self, **kwargs: Any) -> None:
@@ -39,6 +42,12 @@ class AtomicTask(py_trees.behaviour.Behaviour):
         assert self.executor is not None
         return self.executor
 
+    @property
+    def beh(self) -> BehSeq:
+        """The EXECUTE BEH SEQ this leaf belongs to."""
+        assert self.parent is not None and hasattr(self.parent, "behaviour")
+        return cast("BehSeq", self.parent)
+
 
 class EstimateWorldState(AtomicTask):
     """W_est from the estimator; inside a beh, re-plans the beh when W_est drifted from W_model."""
@@ -49,21 +58,21 @@ class EstimateWorldState(AtomicTask):
             ex.estimate()
             self.feedback_message = "estimated"
             return Status.SUCCESS
-        ok, message = ex.prepare(self.parent)
+        ok, message = ex.prepare(self.beh)
         self.feedback_message = message
         return Status.SUCCESS if ok else Status.FAILURE
 
 
 class GenerateManipulationSet(AtomicTask):
     def update(self) -> Status:
-        step = self._ex().step(self.parent)
+        step = self._ex().step(self.beh)
         self.feedback_message = f"chose {step.member.candidate} for the {step.arm} arm"
         return Status.SUCCESS
 
 
 class PlanArmToPose(AtomicTask):
     def update(self) -> Status:
-        step = self._ex().step(self.parent)
+        step = self._ex().step(self.beh)
         self.feedback_message = f"{len(step.path.q)} samples, {step.path.duration:.2f} s"
         return Status.SUCCESS
 
@@ -98,12 +107,12 @@ class _Motion(AtomicTask):
 
 class MoveArmUsingPlan(_Motion):
     def start(self, ex: Executor) -> Iterator[None]:
-        return ex.move_along_plan(self.parent)
+        return ex.move_along_plan(self.beh)
 
 
 class MoveForBehavior(_Motion):
     def start(self, ex: Executor) -> Iterator[None]:
-        return ex.behave(self.parent)
+        return ex.behave(self.beh)
 
     def finished(self, ex: Executor) -> tuple[bool, str]:
-        return ex.check_end_conditions(self.parent)
+        return ex.check_end_conditions(self.beh)

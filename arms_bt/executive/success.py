@@ -46,4 +46,5 @@ def check_placed(sim: Simulation, obj: str, surface: str) -> PlacedCheck:
     inside = bool(np.all(p[:2] > lo[:2]) and np.all(p[:2] < hi[:2]) and surface_z < p[2] < surface_z + ABOVE_SURFACE)
     hands = frozenset().union(*(a.geoms for a in sim.scene.arms.values()))
     untouched = not sim.touching(sim.scene.objects[obj].geoms, hands)
-    return PlacedCheck(obj, surface, inside, sim.object_speed(obj) < AT_REST_SPEED, untouched, tuple(float(x) for x in p))
+    position = (float(p[0]), float(p[1]), float(p[2]))
+    return PlacedCheck(obj, surface, inside, sim.object_speed(obj) < AT_REST_SPEED, untouched, position)

@@ -12,29 +12,33 @@ from __future__ import annotations
 from dataclasses import replace
 
 import py_trees
+from py_trees.composites import Composite
 
 from arms_bt.dsl import ast as a
 from arms_bt.executive import leaves
+from arms_bt.executive.node import Identified, node_path
 from arms_bt.executive.plan import NodeOptions
 
+__all__ = ["BehRetry", "BehSeq", "ChooseNode", "LinkedSeq", "SeqNode", "TaskRoot", "compile_task", "node_path"]
 
-class TaskRoot(py_trees.composites.Sequence):
+
+class TaskRoot(Identified, py_trees.composites.Sequence):
     """A task's body: an implicit seq."""
 
 
-class SeqNode(py_trees.composites.Sequence):
+class SeqNode(Identified, py_trees.composites.Sequence):
     """``seq``, a route, or a define call: members searched one after another (commitment)."""
 
 
-class LinkedSeq(py_trees.composites.Sequence):
+class LinkedSeq(Identified, py_trees.composites.Sequence):
     """EXECUTE LINKED SEQ: members' choices searched jointly with backtracking."""
 
 
-class ChooseNode(py_trees.composites.Selector):
+class ChooseNode(Identified, py_trees.composites.Selector):
     """Alternatives in order of preference."""
 
 
-class BehSeq(py_trees.composites.Sequence):
+class BehSeq(Identified, py_trees.composites.Sequence):
     """EXECUTE BEH SEQ(behaviour, primary[, secondary]) [arm ARM]."""
 
     def __init__(self, name: str, behaviour: str, objects: tuple[str, ...], arm: str | None, options: NodeOptions) -> None:
@@ -46,6 +50,10 @@ class BehSeq(py_trees.composites.Sequence):
             leaves.MoveArmUsingPlan("MOVE ARM USING PLAN"),
             leaves.MoveForBehavior("MOVE FOR BEHAVIOR"),
         ])
+
+
+class BehRetry(Identified, py_trees.decorators.Retry):
+    """Re-attempts a beh at execution time (``retry`` option); its id is the beh's with " [retry]"."""
 
 
 def apply_options(base: NodeOptions, options: tuple[a.Option, ...]) -> NodeOptions:
@@ -71,32 +79,28 @@ def compile_task(task: a.Task) -> TaskRoot:
     root = TaskRoot(task.name.text, memory=True)
     root.node_id = task.name.text
     # Iterative over an explicit stack: the checker bounds depth, but deep trees must not recurse.
-    stack: list[tuple[py_trees.composites.Composite, tuple[a.Stmt, ...], NodeOptions]] = [(root, task.body, NodeOptions())]
+    stack: list[tuple[Composite, tuple[a.Stmt, ...], NodeOptions]] = [(root, task.body, NodeOptions())]
     seen: dict[tuple[str, str], int] = {}  # (parent id, name) -> siblings of that name so far: "#2" for the second
     while stack:
         parent, body, opts = stack.pop()
         for stmt in body:
             node, inner, inner_opts = _node(stmt, opts)
-            target = node.decorated if isinstance(node, py_trees.decorators.Decorator) else node
-            seen[(parent.node_id, target.name)] = count = seen.get((parent.node_id, target.name), 0) + 1
-            target.node_id = f"{parent.node_id}/{target.name}" + (f"#{count}" if count > 1 else "")
+            target = node.decorated if isinstance(node, BehRetry) else node
+            assert isinstance(target, Identified) and isinstance(node, Identified)
+            parent_id = node_path(parent)
+            seen[(parent_id, target.name)] = count = seen.get((parent_id, target.name), 0) + 1
+            target.node_id = f"{parent_id}/{target.name}" + (f"#{count}" if count > 1 else "")
             if node is not target:
                 node.node_id = f"{target.node_id} [{node.name.split()[0]}]"
             parent.add_child(node)
             if inner:
+                assert isinstance(target, Composite)
                 stack.append((target, inner, inner_opts))
     return root
 
 
-def node_path(node: py_trees.behaviour.Behaviour) -> str:
-    """The node's id: its ``node_id`` for compiled nodes, the parent's id and its name for atomic leaves."""
-    own = getattr(node, "node_id", None)
-    if own:
-        return own
-    return f"{node_path(node.parent)}/{node.name}" if node.parent is not None else node.name
-
-
 def _node(stmt: a.Stmt, opts: NodeOptions) -> tuple[py_trees.behaviour.Behaviour, tuple[a.Stmt, ...], NodeOptions]:
+    """The node for one statement, the statements inside it, and the options they inherit."""
     if isinstance(stmt, a.Estimate):
         return leaves.EstimateWorldState("estimate"), (), opts
     if isinstance(stmt, a.Beh):
@@ -106,7 +110,7 @@ def _node(stmt: a.Stmt, opts: NodeOptions) -> tuple[py_trees.behaviour.Behaviour
         name = f"{stmt.behaviour.text}({', '.join(objects)})" + (f" arm {arm}" if arm else "")
         beh = BehSeq(name, stmt.behaviour.text, objects, arm, o)
         if o.retry > 0:
-            return py_trees.decorators.Retry(f"retry {name}", beh, num_failures=o.retry + 1), (), o
+            return BehRetry(f"retry {name}", beh, num_failures=o.retry + 1), (), o
         return beh, (), o
     o = apply_options(opts, stmt.options)
     if isinstance(stmt, a.Seq):

@@ -59,8 +59,8 @@ class Verifier:
             yield from self._beh(node, world)
         elif isinstance(node, ChooseNode):
             for child in node.children:
-                for w, steps, routes in self.solve(child, world):
-                    yield w, steps, ((node.node_id, unwrap(child).name),) + routes
+                for w, route_steps, route_choices in self.solve(child, world):
+                    yield w, route_steps, ((node.node_id, unwrap(child).name),) + route_choices
         elif isinstance(node, LinkedSeq):
             yield from self.solve_linked(node.children, world)
         elif isinstance(node, py_trees.composites.Sequence):

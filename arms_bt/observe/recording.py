@@ -86,7 +86,8 @@ class Recorder:
             path = f"{base}/{name.split('/')[-1]}"
             t, size = int(m.geom_type[g]), m.geom_size[g]
             colour = tuple(int(255 * c) for c in m.geom_rgba[g][:3])
-            self.rec.log(path, rr.Transform3D(translation=m.geom_pos[g], quaternion=_xyzw(m.geom_quat[g])), static=True)
+            self.rec.log(path, rr.Transform3D(translation=m.geom_pos[g], quaternion=rr.Quaternion(xyzw=_xyzw(m.geom_quat[g]))), static=True)
+            shape: rr.AsComponents
             if t == G.mjGEOM_BOX:
                 shape = rr.Boxes3D(half_sizes=[size], colors=[colour])
             elif t == G.mjGEOM_CAPSULE:

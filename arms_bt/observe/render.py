@@ -24,13 +24,15 @@ import subprocess
 import textwrap
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 from arms_bt.errors import ArmsBtError, InputError
 
 if TYPE_CHECKING:
     import py_trees
     import pydot
+
+    from arms_bt.executive.tree import BehSeq
 
 __all__ = ["FORMATS", "RenderResult", "check_report", "dot_graph", "render", "to_dot"]
 
@@ -256,10 +258,11 @@ def _label(kind: str, node: py_trees.behaviour.Behaviour, extra: list[str]) -> s
     elif kind == "define":
         tag = "define"
     elif kind == "beh":
+        beh = cast("BehSeq", node)
         tag = "beh"
-        title = f"{node.behaviour}({', '.join(node.objects)})"
-        lines.append(f"arm {node.arm}" if node.arm else "either arm")
-        lines.extend(_options(node.options))
+        title = f"{beh.behaviour}({', '.join(beh.objects)})"
+        lines.append(f"arm {beh.arm}" if beh.arm else "either arm")
+        lines.extend(_options(beh.options))
     elif kind == "retry":
         attempts = getattr(node, "num_failures", None)
         title = "retry"
@@ -373,9 +376,9 @@ def _outcomes(root: py_trees.behaviour.Behaviour,
     for a in bad:
         out[node_path(a)] = "failure"
     for node_id in verified + failed:  # a Retry decorator shares its beh's outcome
-        node = by_id.get(node_id)
-        if node is not None and isinstance(node.parent, py_trees.decorators.Decorator):
-            out[node_path(node.parent)] = out[node_id]
+        found = by_id.get(node_id)
+        if found is not None and isinstance(found.parent, py_trees.decorators.Decorator):
+            out[node_path(found.parent)] = out[node_id]
     if not events:  # a standalone leaf (estimate) passed when the search got past it: W_model is observed perfectly
         for node in by_id.values():
             parent = node.parent
@@ -418,10 +421,10 @@ def _reason(failure: dict[str, Any]) -> str:
 
 def _ancestors(node: py_trees.behaviour.Behaviour) -> list[py_trees.behaviour.Behaviour]:
     out = []
-    node = node.parent
-    while node is not None:
-        out.append(node)
-        node = node.parent
+    up = node.parent
+    while up is not None:
+        out.append(up)
+        up = up.parent
     return out
 
 

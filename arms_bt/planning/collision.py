@@ -176,12 +176,12 @@ class ArmCollisionChecker:
         diff = buf[self._ia] - buf[self._ib]
         near = np.flatnonzero(np.einsum("ij,ij->i", diff, diff) < self._reach2)
         cache: dict[int, coal.Transform3s] = {}
-        for k in near:
-            a, b = self._ia[k], self._ib[k]
+        for k in near.tolist():
+            a, b = int(self._ia[k]), int(self._ib[k])
             if self._collide(self._fns[k], self._transform(a, cache), self._transform(b, cache)):
                 return False
         if len(self._pa):
-            for k in np.flatnonzero(np.einsum("ij,ij->i", buf[self._pa], self._plane_n) < self._plane_reach):
-                if self._collide(self._plane_fns[k], self._transform(self._pa[k], cache), self._static_tf[self._plane_j[k]]):
+            for k in np.flatnonzero(np.einsum("ij,ij->i", buf[self._pa], self._plane_n) < self._plane_reach).tolist():
+                if self._collide(self._plane_fns[k], self._transform(int(self._pa[k]), cache), self._static_tf[self._plane_j[k]]):
                     return False
         return True
