@@ -66,12 +66,11 @@ task t {
     tree = py_trees.trees.BehaviourTree(root)
     tree.setup()
     statuses = []
-    for _ in range(4):
+    for _ in range(3):
         tree.tick()
-        statuses.append(tuple(r.status.value for r in choose.children))
-    assert statuses[:2] == [("RUNNING", "INVALID"), ("FAILURE", "RUNNING")]  # left route first, then the right
-    assert statuses[2][1] == "FAILURE"
-    assert root.status == py_trees.common.Status.FAILURE
+        statuses.append((root.status.value, *(r.status.value for r in choose.children)))
+    assert statuses[:2] == [("RUNNING", "RUNNING", "INVALID"), ("RUNNING", "FAILURE", "RUNNING")]  # left route, then right
+    assert statuses[2][0] == statuses[2][2] == "FAILURE"
 
 
 def test_nearer_options_override():
