@@ -74,6 +74,12 @@ def collidable_geoms(model: mujoco.MjModel) -> list[int]:
     return [g for g in range(model.ngeom) if model.geom_contype[g] or model.geom_conaffinity[g]]
 
 
+def _as_slice(index: NDArray[np.int64]) -> slice | NDArray[np.int64]:
+    if len(index) and np.all(np.diff(index) == 1):
+        return slice(int(index[0]), int(index[-1]) + 1)
+    return index
+
+
 def _pose(d: mujoco.MjData, i: int, body: bool = False) -> Mat4:
     T = np.eye(4)
     T[:3, :3] = (d.xmat if body else d.geom_xmat)[i].reshape(3, 3)
@@ -126,20 +132,34 @@ class ArmCollisionChecker:
         rb = np.concatenate([[m.geom_rbound[g] for g in movers], [m.geom_rbound[g] for g in static]])
         self._buf = np.zeros((n_mov + ns, 3))
         self._buf[n_mov:] = d.geom_xpos[static].reshape(-1, 3)
-        self._ia = np.array([a for a, _ in pairs], dtype=int)
-        self._ib = np.array([b for _, b in pairs], dtype=int)
-        self._reach2 = (rb[self._ia] + rb[self._ib] + margin) ** 2
-        self._pa = np.array([a for a, _ in plane_pairs], dtype=int)
-        normals = np.array([d.geom_xmat[static[j]].reshape(3, 3)[:, 2] for _, j in plane_pairs]).reshape(-1, 3)
-        offsets = np.array([d.geom_xpos[static[j]] @ d.geom_xmat[static[j]].reshape(3, 3)[:, 2] for _, j in plane_pairs])
-        self._plane_n, self._plane_reach = normals, offsets + rb[self._pa] + margin
+        # Planes (the floor) by signed distance: mover i may touch plane p when n_p . c_i < offset_p + rbound_i + margin.
+        plane_ids = sorted(planes)
+        self._plane_normals = np.array([d.geom_xmat[static[j]].reshape(3, 3)[:, 2] for j in plane_ids]).reshape(-1, 3)
+        offsets = np.array([d.geom_xpos[static[j]] @ n for j, n in zip(plane_ids, self._plane_normals)])
+        self._plane_reach = offsets[None, :] + rb[:n_mov, None] + margin  # (mover, plane), row-major as plane_pairs
         geom_of = movers + static
         self._fns = [coal.ComputeCollision(shapes[geom_of[a]], shapes[geom_of[b]]) for a, b in pairs]
         self._plane_fns = [coal.ComputeCollision(shapes[movers[a]], shapes[static[j]]) for a, j in plane_pairs]
         self._plane_j = [n_mov + j for _, j in plane_pairs]
+        self._plane_a = [a for a, _ in plane_pairs]
+        # The pairs as a (mover, point) matrix: reach2 is the squared distance of their bounding spheres
+        # (-1 where a pair is not checked), pair_index the pair's number in self._fns.
+        self._reach2 = np.full((n_mov, n_mov + ns), -1.0)
+        index = np.full((n_mov, n_mov + ns), -1, dtype=int)
+        for k, (a, b) in enumerate(pairs):
+            self._reach2[a, b] = (rb[a] + rb[b] + margin) ** 2
+            index[a, b] = k
+        self._pair_index = index
+        # slices where the arm's joints and geoms are contiguous (they are for an attached arm), else index arrays
+        self._qpos_slice = _as_slice(self.arm.qpos_adr)
+        self._arm_rows = _as_slice(np.array(self._arm_geoms, dtype=int))
+        self._sq = np.einsum("ij,ij->i", self._buf, self._buf)
+        self._pair_list = pairs
         self._static_tf = {n_mov + j: coal.Transform3s(d.geom_xmat[g].reshape(3, 3), d.geom_xpos[g].copy()) for j, g in enumerate(static)}
+        # One transform per mover, updated in place (five times cheaper than a new Transform3s) when first needed in a check.
+        self._mover_tf = [coal.Transform3s() for _ in range(n_mov)]
+        self._mover_stamp = [-1] * n_mov
         self._n_mov = n_mov
-        self._arm_idx = np.array(self._arm_geoms, dtype=int)
         self._request = coal.CollisionRequest()
         self._request.security_margin = margin
         self._result = coal.CollisionResult()
@@ -151,37 +171,42 @@ class ArmCollisionChecker:
             return d.geom_xmat[self._arm_geoms[i]].reshape(3, 3)
         return d.site_xmat[self._site].reshape(3, 3) @ self._held_T[i - self._n_arm][:3, :3]
 
-    def _transform(self, i: int, cache: dict[int, coal.Transform3s]) -> coal.Transform3s:
-        tf = cache.get(i)
-        if tf is None:
-            tf = self._static_tf.get(i) or coal.Transform3s(self._rotation(i), self._buf[i].copy())
-            cache[i] = tf
+    def _transform(self, i: int) -> coal.Transform3s:
+        if i >= self._n_mov:
+            return self._static_tf[i]
+        tf = self._mover_tf[i]
+        if self._mover_stamp[i] != self.checks:
+            tf.setTransform(self._rotation(i), self._buf[i])
+            self._mover_stamp[i] = self.checks
         return tf
-
-    def _collide(self, fn: coal.ComputeCollision, tf1: coal.Transform3s, tf2: coal.Transform3s) -> bool:
-        self._result.clear()
-        return bool(fn(tf1, tf2, self._request, self._result))
 
     def valid(self, q: NDArray[np.float64]) -> bool:
         """True when the arm (and what it holds) keeps ``margin`` from everything at q."""
         self.checks += 1
         d, buf = self._data, self._buf
-        d.qpos[self.arm.qpos_adr] = q
+        d.qpos[self._qpos_slice] = q
         mujoco.mj_kinematics(self.scene.model, d)
-        buf[: self._n_arm] = d.geom_xpos[self._arm_idx]
+        buf[: self._n_arm] = d.geom_xpos[self._arm_rows]
         if self._held_T:
             R_s, p_s = d.site_xmat[self._site].reshape(3, 3), d.site_xpos[self._site]
             for k, T in enumerate(self._held_T):
                 buf[self._n_arm + k] = R_s @ T[:3, 3] + p_s
-        diff = buf[self._ia] - buf[self._ib]
-        near = np.flatnonzero(np.einsum("ij,ij->i", diff, diff) < self._reach2)
-        cache: dict[int, coal.Transform3s] = {}
-        for k in near.tolist():
-            a, b = int(self._ia[k]), int(self._ib[k])
-            if self._collide(self._fns[k], self._transform(a, cache), self._transform(b, cache)):
+        n = self._n_mov
+        sq = self._sq  # squared norms of all points: statics fixed, movers refreshed here
+        movers = buf[:n]
+        sq[:n] = np.einsum("ij,ij->i", movers, movers)
+        d2 = sq[:n, None] + sq[None, :] - 2.0 * (movers @ buf.T)  # |a - b|^2 for every mover a and point b
+        near = self._pair_index[d2 < self._reach2].tolist()
+        request, result, tf = self._request, self._result, self._transform
+        # The result is empty on entry: it is cleared only after a hit, right before returning.
+        for k in near:
+            a, b = self._pair_list[k]
+            if self._fns[k](tf(a), tf(b), request, result):
+                result.clear()
                 return False
-        if len(self._pa):
-            for k in np.flatnonzero(np.einsum("ij,ij->i", buf[self._pa], self._plane_n) < self._plane_reach).tolist():
-                if self._collide(self._plane_fns[k], self._transform(int(self._pa[k]), cache), self._static_tf[self._plane_j[k]]):
+        if self._plane_fns:
+            for k in np.flatnonzero(movers @ self._plane_normals.T < self._plane_reach).tolist():
+                if self._plane_fns[k](tf(self._plane_a[k]), self._static_tf[self._plane_j[k]], request, result):
+                    result.clear()
                     return False
         return True

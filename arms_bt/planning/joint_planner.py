@@ -81,10 +81,11 @@ class JointPlanner:
         counter = [0]
         buf = np.empty(self.dim)
 
+        dim = self.dim
+
         def check(state: ob.State) -> bool:
             counter[0] += 1
-            for i in range(self.dim):
-                buf[i] = state[i]
+            buf[:] = state[0:dim]  # one slice read of the state's values
             return bool(valid(buf))
 
         if not valid(np.asarray(q_start, float)):
