@@ -147,3 +147,29 @@ def test_behaviour_without_motion_cannot_be_verified(tmp_path, capsys):
     assert main(["check", str(f)]) == 0  # the language knows it
     assert main(["verify", str(f)]) == 1  # arms-bt cannot do it yet, and says so
     assert "pinch_grasp" in capsys.readouterr().err
+
+
+FIVE_MISTAKES = '''scene "tabletop"
+
+task t {
+    beh power_grab(block)
+    beh place(blok, tray) arm middle
+    seq { }
+    beh power_grasp(block) with timeout=5
+}
+'''
+FIVE_EXPECTED = [("E013", 4, 9), ("E011", 5, 15), ("E012", 5, 31), ("E040", 6, 5), ("E032", 7, 33)]
+
+
+def test_five_mistakes_five_located_diagnostics_in_text_and_json(tmp_path, capsys):
+    f = tmp_path / "five.task"
+    f.write_text(FIVE_MISTAKES)
+    assert main(["check", str(f)]) == 2
+    text = capsys.readouterr().err
+    assert [line.split(":")[1:3] for line in text.splitlines() if line.startswith(str(f))] == [
+        [str(line), str(col)] for _, line, col in FIVE_EXPECTED]
+    assert text.count("^") >= 5
+    assert main(["check", "--format", "json", str(f)]) == 2
+    diags = json.loads(capsys.readouterr().out)
+    assert [(d["code"], d["line"], d["column"]) for d in diags] == FIVE_EXPECTED
+    assert all(d["path"] == str(f) and d["end_column"] > d["column"] for d in diags)
