@@ -63,6 +63,8 @@ class SceneModel:
             raise InputError(f"{self.path}: cannot load scene: {exc}") from None
         self.arms = {name: self._arm(name) for name in self.declaration.arms}
         self.objects = {name: self._object(name) for name in self.declaration.objects}
+        self._rest = mujoco.MjData(self.model)  # the scene at qpos0: fixed frames (shoulders, surfaces) are read here
+        mujoco.mj_kinematics(self.model, self._rest)
         self.home = self._custom_numeric("arms_bt:home", np.zeros(ARM_DOF))
         self.surfaces = self._surfaces()
 
@@ -119,9 +121,7 @@ class SceneModel:
 
     def arm_base(self, arm: str) -> NDArray[np.float64]:
         """World position [m] of the arm's shoulder (its first joint), shape (3,)."""
-        d = mujoco.MjData(self.model)
-        mujoco.mj_kinematics(self.model, d)
-        return d.xpos[self._id(mujoco.mjtObj.mjOBJ_BODY, f"{arm}/link1")].copy()
+        return self._rest.xpos[self._id(mujoco.mjtObj.mjOBJ_BODY, f"{arm}/link1")].copy()
 
     def _custom_numeric(self, name: str, default: NDArray[np.float64]) -> NDArray[np.float64]:
         i = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_NUMERIC, name)
@@ -132,9 +132,7 @@ class SceneModel:
 
     def _surfaces(self) -> dict[str, NDArray[np.float64]]:
         """T_object_surface of every object with a site ``NAME_surface`` (where a place puts things)."""
-        m = self.model
-        d = mujoco.MjData(m)
-        mujoco.mj_kinematics(m, d)
+        m, d = self.model, self._rest
         out = {}
         for name, obj in self.objects.items():
             s = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{name}_surface")
