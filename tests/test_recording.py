@@ -73,7 +73,7 @@ def test_ctrl_c_in_a_real_run_leaves_report_and_recording(tmp_path):
     deadline = time.monotonic() + 60
     while not rrd.exists() and time.monotonic() < deadline:  # the recording starts with verification
         time.sleep(0.1)
-    time.sleep(2.0)  # well into the grasp, which alone takes longer at real-time pace
+    time.sleep(3.5)  # past verification (about 0.5 s), well before the end of 7.5 s of real-time execution
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
