@@ -24,7 +24,7 @@ from typing import cast
 from arms_bt.dsl import ast as a
 from arms_bt.dsl.checker import decode_source
 from arms_bt.dsl.diagnostics import Diagnostic
-from arms_bt.dsl.parser import lex_all, parse_source
+from arms_bt.dsl.parser import lex_all, parse
 from arms_bt.errors import InputError, InternalError
 
 __all__ = ["FormatResult", "format_bytes", "format_program"]
@@ -170,13 +170,10 @@ class _Layout:
 
 
 def _layout(source: str, path: Path | str) -> _Layout:
-    parsed = parse_source(source, path)
-    errors = [d for d in parsed.diagnostics if d.severity == "error"]
-    if errors or parsed.program is None:
-        first = errors[0] if errors else None
-        where = f"{first.path}:{first.span.line}:{first.span.column}: {first.message}" if first else "cannot parse"
-        raise InputError(f"cannot format: {where}", diagnostics=errors)
-    program = parsed.program
+    try:
+        program = parse(source, path)
+    except InputError as exc:
+        raise InputError(f"cannot format: {exc}", diagnostics=exc.diagnostics) from None
     layout = _Layout(source)
     items: list[a.Task | a.Define | a.Name] = [*program.scenes, *program.tasks, *program.defines]
     for node in sorted(items, key=lambda n: n.span.start):
