@@ -13,7 +13,7 @@ import signal
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, NoReturn, TextIO
 
 from arms_bt import __version__
 from arms_bt.errors import InputError, TaskFailed
@@ -75,6 +75,9 @@ def _parser() -> argparse.ArgumentParser:
         s.add_argument("--report", type=Path, metavar="OUT.json", help="write the JSON report here")
         s.add_argument("--rerun", type=Path, metavar="OUT.rrd", help="write a rerun recording here")
         s.add_argument("--spawn", action="store_true", help="stream the recording to a live rerun viewer instead")
+        s.add_argument("--all-routes", action="store_true",
+                       help="verify every alternative of every choose, not only up to the first feasible one, "
+                            "and report which are feasible from the current world")
         if name == "run":
             s.add_argument("--realtime", action="store_true", help="execute no faster than real time (to watch it live)")
     render_command.add_parser(sub)
@@ -127,10 +130,23 @@ def _read(path: Path) -> str:
 
 def _summary(report: Report) -> None:
     for b in report.behaviours:
-        print(f"  {b['node']}: {b['arm']} arm, candidate {b['candidate']}, planned in {b['planning_time'] * 1000:.0f} ms")
-    if report.routes:
-        for node, route in report.routes.items():
-            print(f"  {node}: {route}")
+        facts = b.get("predicted") or {}
+        held = ", ".join(f"{arm} holds {obj}" for arm, obj in facts.get("grasps", [])) or "nothing held"
+        links = ", ".join(f"{a}-{b2}" for a, b2 in facts.get("links", [])) or "none"
+        print(f"  {b['node']}: {b['arm']} arm, candidate {b['candidate']}, planned in {b['planning_time'] * 1000:.0f} ms"
+              f" ({b.get('work', 0)} work units); then Gr: {held}; L: {links}")
+    _routes(report, sys.stdout)
+
+
+def _routes(report: Report, out: TextIO) -> None:
+    """Each choose's alternatives: the route taken, why each one before it was not, and those not tried."""
+    for o in report.route_outcomes:
+        line = f"  {o['choose']}: {o['route']}: {o['status']}"
+        f = o.get("failure")
+        if f:
+            counts = ", ".join(f"{n} {k}" for k, n in f["counts"].items())
+            line += f" at {f['node']}: {f['message']}" + (f"; {f['tried']} candidates: {counts}" if f["tried"] else "")
+        print(line, file=out)
 
 
 def _session(args: argparse.Namespace) -> int:
@@ -142,7 +158,7 @@ def _session(args: argparse.Namespace) -> int:
         if out is not None and out.is_dir():
             raise InputError(f"{out} is a folder, not a file")
     request = Request(args.file, args.task, args.seed, args.noise, args.report, args.rerun, args.spawn,
-                      realtime=getattr(args, "realtime", False))
+                      realtime=getattr(args, "realtime", False), all_routes=args.all_routes)
     session = Session(request, args.command)
     report = session.report
     try:
@@ -157,12 +173,11 @@ def _session(args: argparse.Namespace) -> int:
         return EXIT_OK
     except TaskFailed as exc:
         print(f"arms-bt: {exc}", file=sys.stderr)
-        if report.failure and report.failure.get("counts"):
-            counts = ", ".join(f"{k}: {v}" for k, v in report.failure["counts"].items())
-            print(f"  candidates rejected: {counts}", file=sys.stderr)
-        for f in report.route_failures:
-            if report.failure and f["node"] != report.failure["node"]:
-                print(f"  also failed: {f['node']}: {f['reason']}", file=sys.stderr)
+        f = report.failure
+        if f and f.get("counts"):
+            counts = ", ".join(f"{n} {k}" for k, n in f["counts"].items())
+            print(f"  {f['tried']} candidates: {counts}", file=sys.stderr)
+        _routes(report, sys.stderr)
         return EXIT_FAILED
     except KeyboardInterrupt:
         if session.sim is not None:

@@ -18,7 +18,9 @@ from arms_bt.dsl.checker import check_file
 from arms_bt.dsl.expand import expand_task
 from arms_bt.errors import InputError, TaskFailed
 from arms_bt.executive.plan import Failure
+from arms_bt.manipulation.behaviour import Outcome
 from arms_bt.observe.report import Report
+from arms_bt.reasons import Reason
 
 if TYPE_CHECKING:
     from arms_bt.dsl.ast import Program, Task
@@ -39,6 +41,7 @@ class Request:
     rerun: Path | None = None  # write a rerun recording here
     spawn: bool = False  # or stream it to a live rerun viewer
     realtime: bool = False  # execute no faster than real time
+    all_routes: bool = False  # verify every alternative of every choose (a feasibility certificate)
 
 
 def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
@@ -92,13 +95,13 @@ class Session:
             recorder.sample(sim.data)
             sim.observers.append(recorder.sample)
         w0 = self.estimator.estimate()
-        plan = Verifier(self.ctx).verify(root, w0)
+        plan = Verifier(self.ctx).verify(root, w0, all_routes=self.request.all_routes)
         if self.recorder is not None:
             self.recorder.log_plan(plan, self._site_positions, sim.time)
         self.report.timings["verify"] = round(time.perf_counter() - t0, 4)
         self.report.add_plan(plan)
         if plan.final is None:
-            self.report.set_failure(plan.failures[-1] if plan.failures else Failure(root.node_id, "nothing to verify", {}))
+            self.report.set_failure(plan.failure or Failure(root.node_id, Reason.EMPTY_SET, "nothing to verify"))
             raise TaskFailed(f"verification failed at {self._failure_text()}")
         self.report.status = "success"
         return root, plan
@@ -116,9 +119,7 @@ class Session:
 
     def run(self) -> None:
         from arms_bt.executive.execute import Executor, tick_to_end
-        from arms_bt.executive.success import check_placed
         from arms_bt.executive.worlds import PhysicalWorld
-        from arms_bt.manipulation.behaviours import REGISTRY
 
         root, plan = self.verify()
         sim = self.sim
@@ -135,22 +136,59 @@ class Session:
             self.report.timings["execute"] = round(time.perf_counter() - t0, 4)
             self.report.simulated_time = round(sim.time, 4)
             self.report.events = [e.__dict__ for e in executor.events]
+            self.report.routes = dict(plan.routes)
         sim.hold()
         sim.run(0.5)
-        final_places = {s.objects[0]: s.objects[1] for s in executor.steps.values() if REGISTRY[s.behaviour].kind == "place"}
-        checks = [check_placed(sim, obj, surface) for obj, surface in final_places.items()]  # each object's last place
-        self.report.final_check = [c.__dict__ | {"ok": c.ok} for c in checks]
+        checks = final_check(executor)
+        self.report.final_check = [c.as_dict() for c in checks]
         if status.value != "SUCCESS":
-            self.report.set_failure(executor.failure or Failure(root.node_id, "the tree failed", {}))
+            self.report.set_failure(executor.failure or Failure(root.node_id, Reason.NOT_GRASPED, "the tree failed"))
             raise TaskFailed(f"execution failed at {self._failure_text()}")
-        bad = [c for c in checks if not c.ok]
-        if bad:
-            c = bad[0]
-            why = ", ".join(w for w, ok in (("not inside", c.inside), ("not at rest", c.at_rest), ("touched by a hand", c.untouched)) if not ok)
-            self.report.set_failure(Failure(root.node_id, f"final check: {c.object} on {c.surface}: {why}", {}))
-            raise TaskFailed(f"final check: {c.object} on {c.surface}: {why}")
+        bad = next((c for c in checks if not c.outcome.ok), None)
+        if bad is not None:
+            rejection = bad.outcome.rejection
+            self.report.set_failure(Failure(bad.node, rejection.reason if rejection else Reason.NOT_SUPPORTED,
+                                            f"final check: {bad.outcome.message}"))
+            raise TaskFailed(f"final check: {bad.outcome.message}")
         self.report.status = "success"
 
     def _failure_text(self) -> str:
         f = self.report.failure or {}
         return f"{f.get('node')}: {f.get('reason')}"
+
+
+@dataclass(frozen=True)
+class FinalCheck:
+    """One lasting end-condition, read from physics after the run: the last one of each object that ran."""
+
+    node: str
+    behaviour: str
+    objects: tuple[str, ...]
+    outcome: Outcome
+
+    def as_dict(self) -> dict[str, object]:
+        o = self.outcome
+        return {"node": self.node, "behaviour": self.behaviour, "objects": list(self.objects), "ok": o.ok,
+                "reason": o.rejection.reason.value if o.rejection else None, "message": o.message, **o.details}
+
+
+def final_check(executor: Executor) -> list[FinalCheck]:
+    """Each object's last lasting behaviour that ran, checked again in physics; those on the executed route that never ran fail."""
+    from arms_bt.manipulation.behaviours import implementation
+
+    sim = executor.world.sim
+    last: dict[str, str] = {}
+    for node in executor.ran:
+        step = executor.steps[node]
+        behaviour = implementation(step.behaviour)
+        if behaviour.lasting:
+            last[behaviour.lasting_key(step.objects)] = node
+    checks = []
+    for node in last.values():
+        step = executor.steps[node]
+        checks.append(FinalCheck(node, step.behaviour, step.objects, implementation(step.behaviour).success(sim, step.arm, step.objects)))
+    for node, step in executor.steps.items():
+        if node not in executor.ran and implementation(step.behaviour).lasting and executor.on_executed_route(node):
+            what = f"{step.behaviour}({', '.join(step.objects)})"
+            checks.append(FinalCheck(node, step.behaviour, step.objects, Outcome.failed(Reason.NEVER_RAN, f"{what} never ran")))
+    return checks

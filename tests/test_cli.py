@@ -94,11 +94,11 @@ def test_missing_file_is_bad_input(capsys):
 def test_interrupt_holds_the_arms_and_reports(tmp_path, monkeypatch, capsys):
     from arms_bt.executive import worlds
 
-    def interrupted(self, arm, travel):
+    def interrupted(self, arm, actuator, value, duration):
         raise KeyboardInterrupt
-        yield  # a generator, like the real grip
+        yield  # a generator, like the real hand action
 
-    monkeypatch.setattr(worlds.PhysicalWorld, "grip", interrupted)
+    monkeypatch.setattr(worlds.PhysicalWorld, "hand", interrupted)
     report = tmp_path / "r.json"
     assert main(["run", str(TASK), "--report", str(report)]) == 130
     assert "interrupted" in capsys.readouterr().err
@@ -131,7 +131,8 @@ def test_far_left_block_only_the_left_arm_reaches(tmp_path, capsys):
     assert main(["verify", str(forced), "--seed", seed, "--report", str(report)]) == 1
     failure = json.loads(report.read_text())["failure"]
     assert failure["node"] == "t/linked/power_grasp(block) arm right"
-    assert failure["counts"].get("no IK", 0) + failure["counts"].get("in collision", 0) == 8
+    assert failure["tried"] == sum(failure["counts"].values()) == 8
+    assert all(k.startswith(("no IK", "in collision with")) for k in failure["counts"])
 
 
 @pytest.mark.parametrize("args", [["--noise", "-0.1"], ["--seed", "-1"], ["--seed", "two"], ["--report", "/no/such/dir/r.json"]])

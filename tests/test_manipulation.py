@@ -11,6 +11,8 @@ import numpy as np
 from arms_bt.execution.estimator import Estimator
 from arms_bt.execution.sim import Simulation
 from arms_bt.executive.atomic import generate_manipulation_set
+from arms_bt.executive.budget import Budget
+from arms_bt.manipulation.behaviours import implementation
 from arms_bt.manipulation.sets import load_set
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,7 +38,7 @@ def test_grasp_candidates_close_across_the_block():
 def test_generated_members_reach_their_poses(scene, ctx):
     sim = Simulation(scene, seed=0)
     world = Estimator(sim, noise=0.0, seed=0).estimate()
-    result = generate_manipulation_set(ctx, world, "power_grasp", ("block",), "right")
+    result = generate_manipulation_set(ctx, world, implementation("power_grasp"), ("block",), "right", Budget.for_timeout(2.0))
     assert result.members and sum(result.counts.values()) + len(result.members) == 8
     for m in result.members:
         for q, T in ((m.q_pre, m.poses.pre), (m.q_contact, m.poses.contact), (m.q_after, m.poses.after)):

@@ -26,7 +26,7 @@ def test_pick_place_runs_in_physics():
     assert [b["behaviour"] for b in r.behaviours] == ["power_grasp", "place"]
     assert r.behaviours[0]["arm"] == r.behaviours[1]["arm"]
     (check,) = r.final_check
-    assert check["ok"] and check["inside"] and check["at_rest"] and check["untouched"]
+    assert check["ok"] and check["reason"] is None and check["surface"] == "tray"
     x, y, z = check["position"]
     assert abs(x - 0.66) < 0.085 and abs(y) < 0.085 and z < TABLE_TOP + 0.04
 
@@ -104,8 +104,8 @@ def test_a_block_pushed_after_verification_is_replanned_from_w_est():
     assert tick_to_end(root, executor).value == "SUCCESS"
     replans = [e.message for e in executor.events if e.message.startswith("re-planning")]
     assert replans and "2 remaining member(s) of pick_place/linked" in replans[0] and "drifted" in replans[0]
-    from arms_bt.executive.success import check_placed
+    from arms_bt.manipulation.behaviours.place import on_surface
 
     sim.hold()
     sim.run(0.5)
-    assert check_placed(sim, "block", "tray").ok
+    assert on_surface(sim, "block", "tray").ok

@@ -38,16 +38,16 @@ def test_run_recording_holds_scene_plan_and_tree(tmp_path):
 def test_interrupted_run_leaves_a_valid_recording(tmp_path, monkeypatch):
     from arms_bt.executive import worlds
 
-    real = worlds.PhysicalWorld.grip
+    real = worlds.PhysicalWorld.hand
     calls = []
 
-    def grip_then_interrupt(self, arm, travel):
+    def hand_then_interrupt(self, arm, actuator, value, duration):
         calls.append(arm)
         if len(calls) == 2:  # the place's release: Ctrl-C mid-task
             raise KeyboardInterrupt
-        yield from real(self, arm, travel)
+        yield from real(self, arm, actuator, value, duration)
 
-    monkeypatch.setattr(worlds.PhysicalWorld, "grip", grip_then_interrupt)
+    monkeypatch.setattr(worlds.PhysicalWorld, "hand", hand_then_interrupt)
     rrd, report = tmp_path / "cut.rrd", tmp_path / "cut.json"
     assert main(["run", str(TASK), "--rerun", str(rrd), "--report", str(report)]) == 130
     assert json.loads(report.read_text())["status"] == "interrupted"

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from arms_bt.errors import TaskFailed
-from arms_bt.executive.plan import NOT_HELD
+from arms_bt.reasons import Reason, Rejection
 from arms_bt.session import Request, Session
 
 SOURCE = '''scene "tabletop"
@@ -33,7 +33,8 @@ def test_linked_backtracks_from_the_place_into_the_grasp(tmp_path):
     grasp, place = plan.steps.values()
     assert grasp.arm == "left" and place.arm == "left"
     failed = {f.node: f for f in plan.failures}
-    assert failed["t/linked/place(block, tray) arm left"].counts == {NOT_HELD: 1}
+    place = failed["t/linked/place(block, tray) arm left"]
+    assert set(place.counts) == {Rejection(Reason.NOT_HELD)} and place.tried > 0  # every candidate: the left hand holds nothing
     tried_arms = [t.arm for t in plan.tried["t/linked/power_grasp(block)"]]
     assert tried_arms.index("right") < tried_arms.index("left")  # the right arm's grasp came first and was undone
 
@@ -48,7 +49,7 @@ def test_seq_commits_to_the_first_grasp(tmp_path):
 
 @pytest.mark.parametrize(
     ("statement", "reason"),
-    [("beh pinch_grasp(block)", "no motion yet"), ("beh power_grasp(tray)", "no manipulation set for power_grasp(tray)")],
+    [("beh handover(block) arm left with to=right", "no motion yet"), ("beh power_grasp(tray)", "no manipulation set for power_grasp(tray)")],
 )
 def test_what_cannot_be_done_yet_fails_its_node_and_falls_back(tmp_path, statement, reason):
     f = tmp_path / "fallback.task"
@@ -57,4 +58,4 @@ def test_what_cannot_be_done_yet_fails_its_node_and_falls_back(tmp_path, stateme
     session = Session(Request(f, None, seed=0), "verify")
     _, plan = session.verify()
     assert plan.routes == {"t/choose": "linked"}
-    assert any(reason in fail.reason for fail in plan.failures)
+    assert any(reason in fail.message and fail.reason is Reason.UNSUPPORTED for fail in plan.failures)

@@ -66,6 +66,10 @@ class Simulation:
             if ahead > 0.01:
                 time.sleep(ahead)
 
+    def forward(self) -> None:
+        """Recompute positions and contacts of the current state without stepping."""
+        mujoco.mj_forward(self.model, self.data)
+
     def run(self, seconds: float) -> None:
         self.step(max(1, int(round(seconds / self.model.opt.timestep))))
 
@@ -99,6 +103,17 @@ class Simulation:
             elif g2 in geoms_a and g1 in geoms_b:
                 found.add(g2)
         return found
+
+    def aabb(self, name: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """World axis-aligned bounds (lo, hi) of an object's geoms, shape (3,) each."""
+        m, d = self.model, self.data
+        lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+        for g in self.scene.objects[name].geoms:
+            R = d.geom_xmat[g].reshape(3, 3)
+            c = d.geom_xpos[g] + R @ m.geom_aabb[g][:3]
+            half = np.abs(R) @ m.geom_aabb[g][3:]
+            lo, hi = np.minimum(lo, c - half), np.maximum(hi, c + half)
+        return lo, hi
 
     def object_speed(self, name: str) -> float:
         """Linear speed [m/s] of a movable object."""

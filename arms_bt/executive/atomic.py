@@ -1,72 +1,100 @@
-"""The planner's atomic tasks on a world state: GENERATE MANIPULATION SET and PLAN ARM TO POSE.
+"""The atomic tasks of ARM-S, each written once and applied to either world.
 
-Both are pure functions of (context, world): verification calls them on
-W_model, re-planning during execution calls them on W_est.
+GENERATE MANIPULATION SET and PLAN ARM TO POSE are functions of (context,
+world state, budget): verification calls them on W_model, re-planning during
+execution on W_est. MOVE ARM USING PLAN and MOVE FOR BEHAVIOR are generators
+over a :class:`~arms_bt.world.interface.World`: on W_model they simulate the
+expected motion and end-conditions, on the physical world they step MuJoCo;
+each returns the :class:`Outcome` it ends with. ESTIMATE WORLD STATE is the
+world's own ``estimate()``.
 """
 
 from __future__ import annotations
 
 import time
 from collections import Counter
+from collections.abc import Generator
 from dataclasses import dataclass
 
 import numpy as np
 
+from arms_bt.executive.budget import Budget
 from arms_bt.executive.context import PlanningContext
-from arms_bt.executive.plan import IN_COLLISION, NO_IK, NO_PATH, NOT_HELD, ManipulationSetResult, Member, Tried
-from arms_bt.manipulation.behaviours import REGISTRY
-from arms_bt.manipulation.motions import motion_of
-from arms_bt.planning.joint_planner import DEFAULT_MAX_CHECKS
+from arms_bt.executive.plan import ManipulationSetResult, Tried
+from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
+from arms_bt.manipulation.phases import CONTROL_DT, ArmMotion
+from arms_bt.planning.collision import PLANNING_MARGIN
+from arms_bt.planning.explain import collision_partner
 from arms_bt.planning.timing import Trajectory, time_path
+from arms_bt.reasons import Reason, Rejection
+from arms_bt.world.interface import World
 from arms_bt.world.state import WorldState
+
+__all__ = ["generate_manipulation_set", "move_arm_using_plan", "move_for_behavior", "plan_arm_to_pose", "run_to_end"]
 
 MAX_JUMP = 0.9  # [rad] largest joint change allowed along a short Cartesian motion (else the IK flipped)
 IK_RESTARTS = 4
-CONTROL_DT = 0.002  # [s] trajectories are sampled at the physics step
-BEHAVIOUR_SPEED = 0.5  # [rad/s] joint speed limit of the behaviour's own (contact) motions
+START_TOL = 1e-4  # [rad] a measured start further than this from the path's start re-times the path from it
 
 
 def generate_manipulation_set(
-    ctx: PlanningContext, world: WorldState, behaviour: str, objects: tuple[str, ...], arm: str,
-    max_candidates: int | None = None,
+    ctx: PlanningContext, world: WorldState, behaviour: Behaviour, objects: tuple[str, ...], arm: str,
+    budget: Budget, max_candidates: int | None = None,
 ) -> ManipulationSetResult:
-    """M for (behaviour, objects, arm): candidates with IK at pre, contact and after poses, collision-free."""
-    motion = motion_of(behaviour)
-    ik = ctx.ik[arm]
-    qpos = ctx.qpos(world)
-    q_now = world.arms[arm]
-    counts: Counter[str] = Counter()
-    members = []
-    rejected: list[Tried] = []
-    held = world.grasp_of(arm)
-    if REGISTRY[behaviour].kind == "place" and (held is None or held.object != objects[0]):
-        counts[NOT_HELD] += 1
+    """M for (behaviour, primary[, secondary], arm) in ``world``: candidates with IK at every pose, collision-free, ranked."""
+    counts: Counter[Rejection] = Counter()
+    candidates = behaviour.candidates(ctx.scene, world, objects)[:max_candidates]
+    not_possible = behaviour.precondition(world, arm, objects)
+    if not_possible is not None:
+        counts[not_possible] += len(candidates)
         return ManipulationSetResult((), counts)
+    ik, qpos, q_now = ctx.ik[arm], ctx.qpos(world), world.arms[arm]
+    grasp = world.grasp_of(arm)
+    held = (grasp.object, grasp.T_site_object) if grasp else None
+    touches = behaviour.touches(objects)
     free = ctx.checker(world, arm)
-    touching = ctx.checker(world, arm, ignore=frozenset(objects), margin=0.0)
-    candidates = motion.candidates(ctx.scene, world, objects)
-    if max_candidates is not None:
-        candidates = candidates[:max_candidates]
+    touching = ctx.checker(world, arm, ignore=touches, margin=0.0)
+    members: list[Member] = []
+    rejected: list[Tried] = []
+
+    def reject(c_id: str, T_pre: np.ndarray, why: Rejection) -> None:
+        counts[why] += 1
+        rejected.append(Tried(c_id, arm, T_pre, why))
+
     for c in candidates:
-        poses = motion.poses(ctx.scene, world, arm, objects, c)
+        if budget.exhausted or budget.guard_fired:
+            break  # the rest are not tried
+        checks_before = free.checks + touching.checks
+        poses = behaviour.poses(ctx.scene, world, arm, objects, c)
         pre = ik.solve(poses.pre, q_now, qpos, restarts=IK_RESTARTS, rng=ctx.rng)
+        budget.spend(ik_iterations=pre.work)
         if not pre.success:
-            counts[NO_IK] += 1
-            rejected.append(Tried(c.id, arm, poses.pre, NO_IK))
+            reject(c.id, poses.pre, Rejection(Reason.NO_IK, "pre-pose"))
             continue
-        contact = ik.solve(poses.contact, pre.q, qpos)
-        after = ik.solve(poses.after, contact.q, qpos) if contact.success else contact
-        if not (contact.success and after.success) or _jump(pre.q, contact.q) > MAX_JUMP or _jump(contact.q, after.q) > MAX_JUMP:
-            counts[NO_IK] += 1
-            rejected.append(Tried(c.id, arm, poses.pre, NO_IK))
+        qs = [pre.q]
+        for target in (poses.contact, *poses.via, poses.after):
+            solved = ik.solve(target, qs[-1], qpos)
+            budget.spend(ik_iterations=solved.work)
+            if not solved.success or _jump(qs[-1], solved.q) > MAX_JUMP:
+                break
+            qs.append(solved.q)
+        if len(qs) < 3 + len(poses.via):
+            reject(c.id, poses.pre, Rejection(Reason.NO_IK, "behaviour's motion"))
             continue
-        if not free.valid(pre.q) or not all(touching.valid(q) for q in _between(pre.q, contact.q, after.q)):
-            counts[IN_COLLISION] += 1
-            rejected.append(Tried(c.id, arm, poses.pre, IN_COLLISION))
+        in_collision = ""
+        if not free.valid(pre.q):
+            in_collision = collision_partner(ctx.scene, arm, qpos, pre.q, held, PLANNING_MARGIN) or "something"
+        else:
+            blocked = next((q for q in _between(*qs[1:]) if not touching.valid(q)), None)
+            if blocked is not None:
+                in_collision = collision_partner(ctx.scene, arm, qpos, blocked, held, 0.0, touches) or "something"
+        budget.spend(checks=free.checks + touching.checks - checks_before)
+        if in_collision:
+            reject(c.id, poses.pre, Rejection(Reason.IN_COLLISION, in_collision))
             continue
         cost = float(np.linalg.norm(pre.q - q_now))
-        members.append(Member(c.id, c.rank, arm, poses, pre.q, contact.q, after.q, cost))
-    key = (lambda m: (m.cost, m.rank)) if motion.rank_by_motion else (lambda m: (m.rank, m.cost))
+        members.append(Member(c.id, c.rank, arm, poses, qs[0], qs[1], qs[-1], cost, tuple(qs[2:-1])))
+    key = (lambda m: (m.cost, m.rank)) if behaviour.rank_by_motion else (lambda m: (m.rank, m.cost))
     return ManipulationSetResult(tuple(sorted(members, key=key)), counts, tuple(rejected))
 
 
@@ -86,25 +114,52 @@ class ArmPlanResult:
     waypoints: np.ndarray | None  # shape (N, 7)
     trajectory: Trajectory | None
     planning_time: float  # [s]
-    reason: str  # "" on success
+    rejection: Rejection | None  # None on success
 
 
-def plan_arm_to_pose(
-    ctx: PlanningContext, world: WorldState, member: Member, timeout: float, max_checks: int = DEFAULT_MAX_CHECKS
-) -> ArmPlanResult:
-    """OMPL RRTConnect from the arm's values in world to member.q_pre, then toppra timing."""
+def plan_arm_to_pose(ctx: PlanningContext, world: WorldState, member: Member, budget: Budget) -> ArmPlanResult:
+    """OMPL RRTConnect from the arm's joint values in ``world`` to member.q_pre within the budget, then toppra timing."""
     t0 = time.perf_counter()
     arm = member.arm
+    if budget.exhausted:
+        return ArmPlanResult(None, None, 0.0, Rejection(Reason.BUDGET))
     checker = ctx.checker(world, arm)
-    result = ctx.planner[arm].plan(checker.valid, world.arms[arm], member.q_pre, max_checks=max_checks, timeout=timeout)
+    start = world.arms[arm]
+    if not checker.valid(start):
+        budget.spend(checks=1)
+        grasp = world.grasp_of(arm)
+        held = (grasp.object, grasp.T_site_object) if grasp else None
+        partner = collision_partner(ctx.scene, arm, ctx.qpos(world), start, held, PLANNING_MARGIN) or "something"
+        return ArmPlanResult(None, None, time.perf_counter() - t0, Rejection(Reason.IN_COLLISION, f"at the start: {partner}"))
+    result = ctx.planner[arm].plan(checker.valid, start, member.q_pre, max_checks=budget.left, timeout=budget.wall_left)
+    budget.spend(checks=result.checks)
     if not result.solved:
-        reason = NO_PATH if "budget" in result.reason else f"{IN_COLLISION} ({result.reason})"
-        return ArmPlanResult(None, None, time.perf_counter() - t0, reason)
-    return ArmPlanResult(result.path, time_path(result.path, CONTROL_DT), time.perf_counter() - t0, "")
+        reason = Reason.BUDGET if budget.exhausted else Reason.WALL_GUARD if budget.guard_fired else Reason.NO_PATH
+        return ArmPlanResult(None, None, time.perf_counter() - t0, Rejection(reason))
+    return ArmPlanResult(result.path, time_path(result.path, CONTROL_DT), time.perf_counter() - t0, None)
 
 
-def behaviour_trajectories(member: Member) -> tuple[Trajectory, Trajectory]:
-    """The behaviour's own motions: pre -> contact and contact -> after, slow and joint-interpolated."""
-    approach = time_path(np.array([member.q_pre, member.q_contact]), CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=1.0)
-    leave = time_path(np.array([member.q_contact, member.q_after]), CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=1.0)
-    return approach, leave
+def move_arm_using_plan(world: World, arm: str, waypoints: np.ndarray, path: Trajectory) -> Generator[None, None, Outcome]:
+    """MOVE ARM USING PLAN: follow a planned path, re-timed from the measured start if the arm is not quite there."""
+    traj = path
+    q_now = world.joint_values(arm)
+    if np.max(np.abs(q_now - traj.q[0])) > START_TOL:
+        traj = time_path(np.vstack([q_now, waypoints[1:]]), CONTROL_DT)
+    yield from world.perform(ArmMotion(arm, traj.q[[0, -1]], traj))
+    return Outcome(True, f"followed {len(traj.q)} samples, {traj.duration:.2f} s")
+
+
+def move_for_behavior(world: World, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Generator[None, None, Outcome]:
+    """MOVE FOR BEHAVIOR: the behaviour's expected motion from the pre-pose, then its end-conditions."""
+    for phase in behaviour.motion(member, objects):
+        yield from world.perform(phase)
+    return world.conclude(behaviour, member, objects)
+
+
+def run_to_end(motion: Generator[None, None, Outcome]) -> Outcome:
+    """Drive a motion to its end (on W_model it takes no steps) and give its outcome."""
+    while True:
+        try:
+            next(motion)
+        except StopIteration as stop:
+            return stop.value  # type: ignore[no-any-return]

@@ -3,34 +3,30 @@
 Before each beh the estimator gives W_est; when it drifted from the W_model
 that verification predicted there by more than the node's tolerance (or the
 grasp state differs, or the beh is retried after a failure), the beh is
-re-verified from W_est with a fresh manipulation set and plan. Alternatives
-that verification did not choose fail at once, without moving, unless the
-chosen route failed during execution: then the Selector's next routes are
-tried from where the world now is, each beh re-verified from W_est as it
-comes (one at a time: a fallback route's linked members are not searched
-jointly yet).
+re-verified from W_est with a fresh manipulation set and plan (with the rest
+of its linked group). Alternatives that verification did not choose fail at
+once, without moving, unless the chosen route failed during execution: then
+the Selector's next routes are tried from where the world now is, each beh
+re-verified from W_est as it comes. The atomic tasks themselves live in
+executive/atomic.py; the leaves call them with this executor's world.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
-import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from arms_bt.executive.atomic import CONTROL_DT
 from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.plan import BehStep, Failure, Plan
 from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq, node_path
 from arms_bt.executive.verify import Verifier, unwrap
 from arms_bt.executive.worlds import PhysicalWorld
-from arms_bt.manipulation.behaviours import REGISTRY
-from arms_bt.planning.timing import time_path
+from arms_bt.manipulation.behaviour import Outcome
+from arms_bt.reasons import Reason
 from arms_bt.world.state import WorldState, drift
-
-START_TOL = 0.05  # [rad] an arm this far from a path's start gets a fresh plan
 
 
 @dataclass
@@ -50,6 +46,8 @@ class Executor:
     failure: Failure | None = None
     attempted: set[str] = field(default_factory=set)
     fallback: set[str] = field(default_factory=set)  # chooses whose verified route failed during execution
+    ran: list[str] = field(default_factory=list)  # beh nodes whose behaviour ran to its end, in order
+    outcomes: dict[str, Outcome] = field(default_factory=dict)  # the last outcome of each beh that ran
     on_event: Callable[[float, str, str], None] | None = None  # (sim time, node, message), e.g. a recorder
 
     def __post_init__(self) -> None:
@@ -66,12 +64,13 @@ class Executor:
     def prepare(self, beh: BehSeq) -> tuple[bool, str]:
         """ESTIMATE WORLD STATE of a beh: re-plan it if W_est drifted from the prediction."""
         step = self.steps.get(beh.node_id)
-        if step is None and not self._on_verified_route(beh):
-            return False, "not on the route that verification chose"
+        if step is None and not self._on_route(beh):
+            return False, Reason.OFF_ROUTE.value
         w_est = self.world.estimate()
         why = None
         if step is None:
             why = "falling back to this route"
+            self.plan.routes.update(_routes_above(beh))
         elif beh.node_id in self.attempted:
             why = "retry after a failure"
         else:
@@ -91,68 +90,57 @@ class Executor:
             self.log(beh.node_id, f"re-planning: {why}")
             solution = next(verifier.solve(beh, w_est), None)
         if solution is None:
-            self.failure = verifier.failures.get(beh.node_id) or next(reversed(verifier.failures.values()), None)
+            self.failure = verifier.blame(0)
             self._fall_back(beh)
-            return False, f"re-planning failed: {self.failure.reason if self.failure else 'no plan'}"
+            return False, f"{Reason.REPLAN_FAILED.value}: {self.failure.message if self.failure else 'no plan'}"
         _, steps, routes = solution
         self.steps.update({s.node: s for s in steps})
         self.plan.routes.update(dict(routes))
         return True, f"re-planned: {why}"
 
-    def _on_verified_route(self, beh: BehSeq) -> bool:
+    def _on_route(self, beh: BehSeq) -> bool:
         """False inside an alternative that verification did not choose (unless the chosen one failed since)."""
-        node: py_trees.behaviour.Behaviour = beh
-        while node.parent is not None:
-            parent = node.parent
-            if isinstance(parent, ChooseNode) and parent.node_id not in self.fallback:
-                chosen = self.plan.routes.get(parent.node_id)
-                if chosen is not None and unwrap(node).name != chosen:
-                    return False
-            node = parent
-        return True
+        return all(choose in self.fallback or self.plan.routes.get(choose) in (None, route)
+                   for choose, route in _routes_above(beh).items())
 
     def _fall_back(self, beh: BehSeq) -> None:
         """A beh failed during execution: every enclosing choose may now try its other routes from W_est."""
-        node = beh.parent
-        while node is not None:
-            if isinstance(node, ChooseNode):
-                self.fallback.add(node.node_id)
-            node = node.parent
+        self.fallback.update(_routes_above(beh))
 
     def step(self, beh: BehSeq) -> BehStep:
         return self.steps[beh.node_id]
 
-    def move_along_plan(self, beh: BehSeq) -> Iterator[None]:
-        step = self.steps[beh.node_id]
-        q_now = self.world.sim.data.qpos[self.ctx.scene.arms[step.arm].qpos_adr].copy()
-        traj = step.path
-        if np.max(np.abs(q_now - traj.q[0])) > 1e-4:
-            traj = time_path(np.vstack([q_now, step.waypoints[1:]]), CONTROL_DT)
-        return self.world.move_arm(step.arm, traj)
-
-    def behave(self, beh: BehSeq) -> Iterator[None]:
-        step = self.steps[beh.node_id]
-        return self.world.behave(step.behaviour, step.objects, step.member)
-
-    def check_end_conditions(self, beh: BehSeq) -> tuple[bool, str]:
-        step = self.steps[beh.node_id]
-        w = self.world.estimate()
-        obj = step.objects[0]
-        holder = w.holder_of(obj)
-        if REGISTRY[step.behaviour].kind == "grasp":
-            ok = holder == step.arm
-            message = f"{step.arm} hand holds {obj}" if ok else f"{step.arm} hand does not hold {obj} after {step.behaviour}"
-        else:
-            ok = holder is None
-            message = f"{obj} released" if ok else f"{obj} still held by the {holder} hand"
-        if not ok:
-            self.failure = Failure(beh.node_id, message, {})
+    def conclude(self, beh: BehSeq, outcome: Outcome) -> None:
+        """MOVE FOR BEHAVIOR ended with ``outcome`` (read from physics)."""
+        self.ran.append(beh.node_id)
+        self.outcomes[beh.node_id] = outcome
+        if not outcome.ok:
+            reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
+            self.failure = Failure(beh.node_id, reason, outcome.message)
             self._fall_back(beh)
-        self.log(beh.node_id, message)
-        return ok, message
+        self.log(beh.node_id, outcome.message)
+
+    def on_executed_route(self, node: str) -> bool:
+        """Whether the beh ``node`` lies on the routes that execution took (or would take) at every choose."""
+        for choose, route in self.plan.routes.items():
+            if node.startswith(choose + "/") and not (node.startswith(f"{choose}/{route}/") or node == f"{choose}/{route}"):
+                return False
+        return True
 
     def hold(self) -> None:
         self.world.sim.hold()
+
+
+def _routes_above(beh: BehSeq) -> dict[str, str]:
+    """The route that holds beh at every enclosing choose: {choose id: route name}."""
+    out = {}
+    node: py_trees.behaviour.Behaviour = beh
+    while node.parent is not None:
+        parent = node.parent
+        if isinstance(parent, ChooseNode):
+            out[parent.node_id] = unwrap(node).name
+        node = parent
+    return out
 
 
 def _linked_member(beh: BehSeq) -> tuple[LinkedSeq | None, int]:
@@ -185,5 +173,3 @@ def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_tick
         if root.status in (Status.SUCCESS, Status.FAILURE):
             break
     return root.status
-
-

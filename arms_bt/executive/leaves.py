@@ -10,17 +10,23 @@ its parent's behaviour, objects and options.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Generator, Iterator
 from typing import TYPE_CHECKING, Any, cast
 
 import py_trees
 from py_trees.common import Status
 
 from arms_bt.executive.node import Identified
+from arms_bt.lazy import lazy_module
+from arms_bt.manipulation.behaviours import implementation
 
 if TYPE_CHECKING:
+    from arms_bt.executive import atomic
     from arms_bt.executive.execute import Executor
     from arms_bt.executive.tree import BehSeq
+    from arms_bt.manipulation.behaviour import Outcome
+else:  # compiling and rendering a tree loads no physics: the atomic tasks load when a leaf first runs
+    atomic = lazy_module("arms_bt.executive.atomic")
 
 
 class AtomicTask(Identified, py_trees.behaviour.Behaviour):
@@ -64,6 +70,8 @@ class EstimateWorldState(AtomicTask):
 
 
 class GenerateManipulationSet(AtomicTask):
+    """Reports the member that verification (or a re-plan from W_est) chose from the manipulation set."""
+
     def update(self) -> Status:
         step = self._ex().step(self.beh)
         self.feedback_message = f"chose {step.member.candidate} for the {step.arm} arm"
@@ -71,6 +79,8 @@ class GenerateManipulationSet(AtomicTask):
 
 
 class PlanArmToPose(AtomicTask):
+    """Reports the verified joint-space path to the member's pre-pose."""
+
     def update(self) -> Status:
         step = self._ex().step(self.beh)
         self.feedback_message = f"{len(step.path.q)} samples, {step.path.duration:.2f} s"
@@ -78,9 +88,11 @@ class PlanArmToPose(AtomicTask):
 
 
 class _Motion(AtomicTask):
-    _motion: Iterator[None] | None = None
+    """A leaf that drives one atomic motion (a generator of physics slices that returns its Outcome)."""
 
-    def start(self, ex: Executor) -> Iterator[None]:
+    _motion: Generator[None, None, Outcome] | None = None
+
+    def start(self, ex: Executor) -> Generator[None, None, Outcome]:
         raise NotImplementedError
 
     def initialise(self) -> None:
@@ -90,14 +102,15 @@ class _Motion(AtomicTask):
         assert self._motion is not None
         try:
             next(self._motion)
-        except StopIteration:
-            ok, message = self.finished(self._ex())
-            self.feedback_message = message
-            return Status.SUCCESS if ok else Status.FAILURE
+        except StopIteration as done:
+            outcome: Outcome = done.value
+            self.finished(self._ex(), outcome)
+            self.feedback_message = outcome.message
+            return Status.SUCCESS if outcome.ok else Status.FAILURE
         return Status.RUNNING
 
-    def finished(self, ex: Executor) -> tuple[bool, str]:
-        return True, "done"
+    def finished(self, ex: Executor, outcome: Outcome) -> None:
+        """What the executor records of the outcome."""
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self.executor is not None:
@@ -106,13 +119,15 @@ class _Motion(AtomicTask):
 
 
 class MoveArmUsingPlan(_Motion):
-    def start(self, ex: Executor) -> Iterator[None]:
-        return ex.move_along_plan(self.beh)
+    def start(self, ex: Executor) -> Generator[None, None, Outcome]:
+        step = ex.step(self.beh)
+        return atomic.move_arm_using_plan(ex.world, step.arm, step.waypoints, step.path)
 
 
 class MoveForBehavior(_Motion):
-    def start(self, ex: Executor) -> Iterator[None]:
-        return ex.behave(self.beh)
+    def start(self, ex: Executor) -> Generator[None, None, Outcome]:
+        step = ex.step(self.beh)
+        return atomic.move_for_behavior(ex.world, implementation(step.behaviour), step.member, step.objects)
 
-    def finished(self, ex: Executor) -> tuple[bool, str]:
-        return ex.check_end_conditions(self.beh)
+    def finished(self, ex: Executor, outcome: Outcome) -> None:
+        ex.conclude(self.beh, outcome)

@@ -4,36 +4,17 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
+
+from arms_bt.reasons import Reason, Rejection, as_text_counts
 
 if TYPE_CHECKING:  # annotations only: compiling and rendering a tree must not load physics or toppra
     import numpy as np
     from numpy.typing import NDArray
 
-    from arms_bt.manipulation.motions import Poses
+    from arms_bt.manipulation.behaviour import Member
     from arms_bt.planning.timing import Trajectory
     from arms_bt.world.state import WorldState
-
-NO_IK = "no IK"
-IN_COLLISION = "in collision"
-NO_PATH = "no path within budget"
-EMPTY_SET = "empty manipulation set"
-NOT_HELD = "object not held by this arm"
-PLANNED = "planned"
-
-
-@dataclass(frozen=True)
-class Member:
-    """One entry m of a manipulation set M, resolved for an arm in a world."""
-
-    candidate: str
-    rank: int
-    arm: str
-    poses: Poses
-    q_pre: NDArray[np.float64]  # shape (7,)
-    q_contact: NDArray[np.float64]
-    q_after: NDArray[np.float64]
-    cost: float  # [rad] joint distance of q_pre from the arm's current values
 
 
 @dataclass(frozen=True)
@@ -43,13 +24,15 @@ class Tried:
     candidate: str
     arm: str
     T_world_pre: NDArray[np.float64]  # the pre-pose of the tool site, (4, 4)
-    outcome: str  # NO_IK, IN_COLLISION, NO_PATH or PLANNED (a path was found; the plan's step says which was kept)
+    outcome: Rejection  # why it was rejected, or Reason.PLANNED (a path was found; the plan's step says which was kept)
 
 
 @dataclass(frozen=True)
 class ManipulationSetResult:
+    """GENERATE MANIPULATION SET: the members that passed IK and collision checks, ranked, and the rest counted."""
+
     members: tuple[Member, ...]
-    counts: Counter[str]  # candidates rejected per reason
+    counts: Counter[Rejection]  # candidates rejected per reason
     rejected: tuple[Tried, ...] = ()
 
 
@@ -58,7 +41,7 @@ class NodeOptions:
     """Options that reach a node (nearer ones override)."""
 
     max_candidates: int | None = None
-    timeout: float = 2.0  # [s] planning budget (outer wall-clock guard)
+    timeout: float = 2.0  # [s] planning budget, spent as work (see executive/budget.py)
     retry: int = 1
     tolerance: float = 0.01  # [m]
     extra: tuple[tuple[str, object], ...] = ()
@@ -77,6 +60,7 @@ class BehStep:
     planning_time: float  # [s] generation and planning of this node
     before: WorldState  # predicted W_model before the node
     after: WorldState  # predicted W_model after it
+    work: int = 0  # checks and IK iterations spent on this node
 
     @property
     def arm(self) -> str:
@@ -85,9 +69,38 @@ class BehStep:
 
 @dataclass(frozen=True)
 class Failure:
+    """Why a node failed: its reason, and what became of each candidate it tried (the counts sum to ``tried``)."""
+
     node: str
-    reason: str
-    counts: dict[str, int]
+    reason: Reason
+    message: str
+    counts: Counter[Rejection] = field(default_factory=Counter)
+    own: bool = True  # False when every candidate planned and only later linked members failed from them
+
+    @property
+    def tried(self) -> int:
+        return sum(self.counts.values())
+
+    def as_dict(self) -> dict[str, object]:
+        return {"node": self.node, "reason": self.reason.value, "message": self.message,
+                "tried": self.tried, "counts": as_text_counts(self.counts)}
+
+
+RouteStatus = Literal["chosen", "failed", "not tried", "feasible"]
+
+
+@dataclass(frozen=True)
+class RouteOutcome:
+    """What verification made of one alternative of a choose."""
+
+    choose: str
+    route: str
+    status: RouteStatus
+    failure: Failure | None = None  # where that route's search ended, for a failed one
+
+    def as_dict(self) -> dict[str, object]:
+        return {"choose": self.choose, "route": self.route, "status": self.status,
+                "failure": self.failure.as_dict() if self.failure else None}
 
 
 @dataclass
@@ -96,6 +109,9 @@ class Plan:
 
     steps: dict[str, BehStep] = field(default_factory=dict)
     routes: dict[str, str] = field(default_factory=dict)
+    route_outcomes: list[RouteOutcome] = field(default_factory=list)
+    failure: Failure | None = None  # the node that really failed, when verification failed
     failures: list[Failure] = field(default_factory=list)  # per node that failed last, in search order
     tried: dict[str, list[Tried]] = field(default_factory=dict)  # per beh node, every candidate looked at
     final: WorldState | None = None
+    work: int = 0  # checks and IK iterations of the whole search

@@ -7,24 +7,31 @@ commits to the first solution of each member; a ``linked`` group re-enters
 earlier members for their next choice; a ``choose`` tries its alternatives in
 order. The search runs over the tree's structure, outside ticking, and
 records its choices in a Plan that execution then follows.
+
+Blame: a beh whose candidates all planned, but whose every choice left a
+world where a later linked member failed, did not fail on its own; the node
+reported for a failed route is the last one that did (the member that really
+could not be done), with the reasons counted over the candidates it tried.
 """
 
 from __future__ import annotations
 
 import time
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 import py_trees
 
 from arms_bt.errors import Unsupported
-from arms_bt.executive.atomic import generate_manipulation_set, plan_arm_to_pose
+from arms_bt.executive.atomic import generate_manipulation_set, move_arm_using_plan, move_for_behavior, plan_arm_to_pose, run_to_end
+from arms_bt.executive.budget import Budget
 from arms_bt.executive.context import PlanningContext
-from arms_bt.executive.plan import EMPTY_SET, IN_COLLISION, NO_PATH, PLANNED, BehStep, Failure, Plan, Tried
+from arms_bt.executive.plan import BehStep, Failure, Plan, RouteOutcome, Tried
 from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq
 from arms_bt.executive.worlds import ModelWorld
-from arms_bt.manipulation.behaviours import REGISTRY
+from arms_bt.manipulation.behaviours import get, implementation
+from arms_bt.reasons import Reason, Rejection
 from arms_bt.world.state import WorldState
 
 Solution = tuple[WorldState, tuple[BehStep, ...], tuple[tuple[str, str], ...]]
@@ -37,10 +44,14 @@ def unwrap(node: py_trees.behaviour.Behaviour) -> py_trees.behaviour.Behaviour:
 class Verifier:
     def __init__(self, ctx: PlanningContext) -> None:
         self.ctx = ctx
-        self.failures: dict[str, Failure] = {}
+        self.failures: dict[str, Failure] = {}  # per node, its last failure
+        self.log: list[Failure] = []  # every failure of a node, in search order
         self.tried: dict[str, list[Tried]] = {}
+        self.route_failures: dict[tuple[str, str], Failure | None] = {}  # (choose, route) whose search was exhausted
+        self.choose_worlds: dict[str, WorldState] = {}  # the world each choose was last entered with
+        self.work = 0
 
-    def verify(self, root: py_trees.behaviour.Behaviour, world: WorldState) -> Plan:
+    def verify(self, root: py_trees.behaviour.Behaviour, world: WorldState, all_routes: bool = False) -> Plan:
         plan = Plan()
         solution = next(self.solve(root, world), None)
         plan.failures = list(self.failures.values())
@@ -50,17 +61,28 @@ class Verifier:
             plan.steps = {s.node: s for s in steps}
             plan.routes = dict(routes)
             plan.final = final
+        else:
+            plan.failure = self.blame(0)
+        plan.route_outcomes = self._route_outcomes(root, plan.routes)
+        if all_routes:
+            plan.route_outcomes = self._all_routes(root, plan)
+        plan.work = self.work
         return plan
 
     def solve(self, node: py_trees.behaviour.Behaviour, world: WorldState) -> Iterator[Solution]:
         """Every solution of the subtree at node from world, preferred first."""
         node = unwrap(node)
         if isinstance(node, BehSeq):
-            yield from self._beh(node, world)
+            for step in self.beh_steps(node, world):
+                yield step.after, (step,), ()
         elif isinstance(node, ChooseNode):
+            self.choose_worlds[node.node_id] = world
             for child in node.children:
+                route = unwrap(child)
+                start = len(self.log)
                 for w, route_steps, route_choices in self.solve(child, world):
-                    yield w, route_steps, ((node.node_id, unwrap(child).name),) + route_choices
+                    yield w, route_steps, ((node.node_id, route.name),) + route_choices
+                self.route_failures[(node.node_id, route.name)] = self.blame(start, getattr(route, "node_id", ""))
         elif isinstance(node, LinkedSeq):
             yield from self.solve_linked(node.children, world)
         elif isinstance(node, py_trees.composites.Sequence):
@@ -76,7 +98,7 @@ class Verifier:
         else:  # ESTIMATE WORLD STATE: W_model is observed perfectly
             yield world, (), ()
 
-    def solve_linked(self, members: list, world: WorldState) -> Iterator[Solution]:
+    def solve_linked(self, members: Sequence[py_trees.behaviour.Behaviour], world: WorldState) -> Iterator[Solution]:
         """Joint solutions of linked members: each choice of the first, then the rest from the world it leaves."""
         if not members:
             yield world, (), ()
@@ -91,52 +113,108 @@ class Verifier:
         holder = world.holder_of(beh.objects[0])
         if holder is not None:
             return [holder]
-        allowed = REGISTRY[beh.behaviour].arms or tuple(self.ctx.scene.arms)
+        allowed = get(beh.behaviour).arms or tuple(self.ctx.scene.arms)
         target = world.objects[beh.objects[0]][:3, 3]
         return sorted(allowed, key=lambda a: float(np.linalg.norm(self.ctx.scene.arm_base(a) - target)))
 
-    def beh_steps(self, beh: BehSeq, world: WorldState) -> Iterator[tuple[BehStep, WorldState]]:
-        """EXECUTE BEH SEQ on W_model: every (member, path) that works, in rank order."""
-        counts: Counter[str] = Counter()
+    def beh_steps(self, beh: BehSeq, world: WorldState) -> Iterator[BehStep]:
+        """EXECUTE BEH SEQ on W_model: every (member, path) that works, in rank order, within the node's budget."""
+        counts: Counter[Rejection] = Counter()
         opts = beh.options
-        for arm in self.arms_for(beh, world):
-            t0 = time.perf_counter()
-            try:
-                result = generate_manipulation_set(self.ctx, world, beh.behaviour, beh.objects, arm, opts.max_candidates)
-            except Unsupported as exc:
-                self._fail(beh, str(exc), counts)
-                return
-            counts.update(result.counts)
-            tried = self.tried.setdefault(beh.node_id, [])
-            tried.extend(result.rejected)
-            for member in result.members:
-                planned = plan_arm_to_pose(self.ctx, world, member, timeout=opts.timeout)
-                if planned.trajectory is None or planned.waypoints is None:
-                    reason = NO_PATH if planned.reason == NO_PATH else IN_COLLISION
-                    counts[reason] += 1
-                    tried.append(Tried(member.candidate, arm, member.poses.pre, reason))
-                    continue
-                tried.append(Tried(member.candidate, arm, member.poses.pre, PLANNED))
-                model = ModelWorld(self.ctx, world)
-                for _ in model.move_arm(arm, planned.trajectory):
-                    pass
-                for _ in model.behave(beh.behaviour, beh.objects, member):
-                    pass
-                step = BehStep(beh.node_id, beh.behaviour, beh.objects, member, planned.waypoints,
-                               planned.trajectory, time.perf_counter() - t0, world, model.world)
-                yield step, model.world
+        budget = Budget.for_timeout(opts.timeout)
+        tried = self.tried.setdefault(beh.node_id, [])
+        yielded = accounted = 0
+        try:
+            behaviour = implementation(beh.behaviour)
+            for arm in self.arms_for(beh, world):
                 t0 = time.perf_counter()
-        total = sum(counts.values())
-        if counts.get(NO_PATH):
-            reason = f"no collision-free path within the timeout for {counts[NO_PATH]} of {total} candidates"
-        else:
-            reason = f"{EMPTY_SET}: all {total} candidates rejected"
-        self._fail(beh, reason, counts)
+                result = generate_manipulation_set(self.ctx, world, behaviour, beh.objects, arm, budget, opts.max_candidates)
+                counts.update(result.counts)
+                tried.extend(result.rejected)
+                for member in result.members:
+                    planned = plan_arm_to_pose(self.ctx, world, member, budget)
+                    if planned.rejection is not None or planned.trajectory is None or planned.waypoints is None:
+                        why = planned.rejection or Rejection(Reason.NO_PATH)
+                        counts[why] += 1
+                        tried.append(Tried(member.candidate, arm, member.poses.pre, why))
+                        if why.reason in (Reason.BUDGET, Reason.WALL_GUARD):
+                            break
+                        continue
+                    tried.append(Tried(member.candidate, arm, member.poses.pre, Rejection(Reason.PLANNED)))
+                    model = ModelWorld(self.ctx, world)
+                    run_to_end(move_arm_using_plan(model, arm, planned.waypoints, planned.trajectory))
+                    run_to_end(move_for_behavior(model, behaviour, member, beh.objects))
+                    yielded += 1
+                    self.work, accounted = self.work + budget.spent - accounted, budget.spent
+                    yield BehStep(beh.node_id, beh.behaviour, beh.objects, member, planned.waypoints,
+                                  planned.trajectory, time.perf_counter() - t0, world, model.world, budget.spent)
+                    counts[Rejection(Reason.LATER_MEMBER_FAILED)] += 1  # resumed: what followed from it failed
+                    t0 = time.perf_counter()
+                if budget.exhausted or budget.guard_fired:
+                    break
+        except Unsupported as exc:
+            self._fail(Failure(beh.node_id, Reason.UNSUPPORTED, str(exc), counts))
+            return
+        self.work += budget.spent - accounted
+        self._fail(_node_failure(beh.node_id, counts, budget, yielded))
 
-    def _fail(self, beh: BehSeq, reason: str, counts: Counter[str]) -> None:
-        self.failures.pop(beh.node_id, None)  # re-inserted: the last node to fail comes last
-        self.failures[beh.node_id] = Failure(beh.node_id, reason, dict(sorted(counts.items())))
+    def _fail(self, failure: Failure) -> None:
+        self.failures.pop(failure.node, None)  # re-inserted: the last node to fail comes last
+        self.failures[failure.node] = failure
+        self.log.append(failure)
 
-    def _beh(self, beh: BehSeq, world: WorldState) -> Iterator[Solution]:
-        for step, after in self.beh_steps(beh, world):
-            yield after, (step,), ()
+    def blame(self, start: int, prefix: str = "") -> Failure | None:
+        """The node that really failed among the failures logged since ``start`` (under ``prefix``, a subtree's id)."""
+        inside = [f for f in self.log[start:] if not prefix or f.node == prefix or f.node.startswith(prefix + "/")]
+        own = [f for f in inside if f.own]
+        return (own or inside or [None])[-1]
+
+    def _route_outcomes(self, root: py_trees.behaviour.Behaviour, chosen: dict[str, str]) -> list[RouteOutcome]:
+        out = []
+        for node in root.iterate():
+            if not isinstance(node, ChooseNode):
+                continue
+            for child in node.children:
+                name = unwrap(child).name
+                key = (node.node_id, name)
+                if chosen.get(node.node_id) == name:
+                    out.append(RouteOutcome(node.node_id, name, "chosen"))
+                elif key in self.route_failures:
+                    out.append(RouteOutcome(node.node_id, name, "failed", self.route_failures[key]))
+                else:
+                    out.append(RouteOutcome(node.node_id, name, "not tried"))
+        return out
+
+    def _all_routes(self, root: py_trees.behaviour.Behaviour, plan: Plan) -> list[RouteOutcome]:
+        """Every alternative of every choose searched from the world its choose was entered with (a certificate)."""
+        out = []
+        for outcome in plan.route_outcomes:
+            if outcome.status != "not tried" or outcome.choose not in self.choose_worlds:
+                out.append(outcome)
+                continue
+            choose = next(n for n in root.iterate() if isinstance(n, ChooseNode) and n.node_id == outcome.choose)
+            child = next(c for c in choose.children if unwrap(c).name == outcome.route)
+            probe = Verifier(self.ctx)
+            found = next(probe.solve(child, self.choose_worlds[outcome.choose]), None)
+            self.work += probe.work
+            out.append(RouteOutcome(outcome.choose, outcome.route, "feasible") if found is not None
+                       else RouteOutcome(outcome.choose, outcome.route, "failed", probe.blame(0)))
+        return out
+
+
+def _node_failure(node: str, counts: Counter[Rejection], budget: Budget, yielded: int) -> Failure:
+    tried = sum(counts.values())
+    if yielded:
+        return Failure(node, Reason.LATER_MEMBER_FAILED,
+                       f"each of its {yielded} planned candidate(s) left a world where a later linked member failed",
+                       counts, own=False)
+    if budget.guard_fired:
+        return Failure(node, Reason.WALL_GUARD, f"wall-clock guard fired after {budget.guard:.1f} s ({budget.describe()})", counts)
+    if budget.exhausted:
+        return Failure(node, Reason.BUDGET, f"budget exhausted ({budget.describe()})", counts)
+    if not tried:
+        return Failure(node, Reason.EMPTY_SET, "empty manipulation set: the set has no candidates", counts)
+    if any(r.reason is Reason.NO_PATH for r in counts):
+        n = sum(v for r, v in counts.items() if r.reason is Reason.NO_PATH)
+        return Failure(node, Reason.NO_PATH, f"no collision-free path for {n} of {tried} candidates", counts)
+    return Failure(node, Reason.EMPTY_SET, f"empty manipulation set: all {tried} candidates rejected", counts)

@@ -1,9 +1,9 @@
-"""The two worlds an atomic task can be applied to.
+"""The two worlds an atomic task can be applied to (see arms_bt/world/interface.py).
 
 ``ModelWorld`` simulates (W_model: the behaviour's expected motion and
 end-conditions, perfect control and observation); ``PhysicalWorld`` executes
 in MuJoCo and observes through the estimator (W_est). The leaves of the tree
-are the same for both: they are handed one of these.
+and the verifier call the same atomic tasks on either.
 """
 
 from __future__ import annotations
@@ -11,20 +11,21 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import numpy as np
+from numpy.typing import NDArray
 
 from arms_bt.execution.estimator import Estimator
 from arms_bt.execution.sim import Simulation
-from arms_bt.executive.atomic import behaviour_trajectories
 from arms_bt.executive.context import PlanningContext
-from arms_bt.executive.plan import Member
-from arms_bt.manipulation.motions import motion_of
+from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
+from arms_bt.manipulation.phases import Actuator, Phase
 from arms_bt.planning.timing import Trajectory
 from arms_bt.world.state import WorldState
+
+__all__ = ["ModelWorld", "PhysicalWorld", "moved"]
 
 STEPS_PER_TICK = 50  # physics steps per tree tick while a motion runs (0.1 s)
 SETTLE_TOL = 0.01  # [rad] tracking error at which a motion counts as finished
 SETTLE_MAX = 0.6  # [s]
-GRIP_TIME = 0.5  # [s] fingers close or open for this long
 
 
 class ModelWorld:
@@ -36,13 +37,23 @@ class ModelWorld:
     def estimate(self) -> WorldState:
         return self.world
 
-    def move_arm(self, arm: str, traj: Trajectory) -> Iterator[None]:
-        self.world = moved(self.ctx, self.world, arm, traj.q[-1])
+    def joint_values(self, arm: str) -> NDArray[np.float64]:
+        return self.world.arms[arm]
+
+    def perform(self, phase: Phase) -> Iterator[None]:
+        phase.simulate(self)
         yield from ()
 
-    def behave(self, behaviour: str, objects: tuple[str, ...], member: Member) -> Iterator[None]:
-        self.world = motion_of(behaviour).end(self.world, member.arm, objects, member.poses, member.q_after)
-        yield from ()
+    def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
+        self.world = behaviour.effect(self.world, member, objects)
+        return Outcome(True, "predicted")
+
+    def set_arm(self, arm: str, q: NDArray[np.float64]) -> None:
+        self.world = moved(self.ctx, self.world, arm, q)
+
+    def set_hand(self, arm: str, actuator: Actuator, value: float) -> None:
+        if actuator == "grip":
+            self.world = self.world.with_gripper(arm, value)
 
 
 def moved(ctx: PlanningContext, world: WorldState, arm: str, q: np.ndarray) -> WorldState:
@@ -67,7 +78,17 @@ class PhysicalWorld:
     def estimate(self) -> WorldState:
         return self.estimator.estimate()
 
-    def move_arm(self, arm: str, traj: Trajectory) -> Iterator[None]:
+    def joint_values(self, arm: str) -> NDArray[np.float64]:
+        return self.sim.data.qpos[self.sim.scene.arms[arm].qpos_adr].copy()
+
+    def perform(self, phase: Phase) -> Iterator[None]:
+        return phase.execute(self)
+
+    def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
+        return behaviour.success(self.sim, member.arm, objects)
+
+    def track(self, arm: str, traj: Trajectory) -> Iterator[None]:
+        """Send the trajectory's samples to the arm's position actuators, then let it settle."""
         info = self.sim.scene.arms[arm]
         d = self.sim.data
         stride = max(1, int(round(traj.dt / self.sim.model.opt.timestep)))
@@ -81,15 +102,10 @@ class PhysicalWorld:
             self.sim.step(10)
         yield
 
-    def grip(self, arm: str, travel: float) -> Iterator[None]:
-        self.sim.data.ctrl[self.sim.scene.arms[arm].grip_ctrl] = travel
-        steps = int(GRIP_TIME / self.sim.model.opt.timestep)
+    def hand(self, arm: str, actuator: Actuator, value: float, duration: float) -> Iterator[None]:
+        """Command a hand actuator and let it act for ``duration`` seconds."""
+        self.sim.data.ctrl[self.sim.scene.arms[arm].hand_ctrl(actuator)] = value
+        steps = int(duration / self.sim.model.opt.timestep)
         for _ in range(0, steps, STEPS_PER_TICK):
             self.sim.step(STEPS_PER_TICK)
             yield
-
-    def behave(self, behaviour: str, objects: tuple[str, ...], member: Member) -> Iterator[None]:
-        approach, leave = behaviour_trajectories(member)
-        yield from self.move_arm(member.arm, approach)
-        yield from self.grip(member.arm, motion_of(behaviour).grip_at_contact)
-        yield from self.move_arm(member.arm, leave)

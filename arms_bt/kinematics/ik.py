@@ -7,7 +7,7 @@ hard constraint, which mink solves as if those DOFs were deleted.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mink
 import mujoco
@@ -29,6 +29,7 @@ class IKResult:
     orientation_error: float  # [rad]
     iterations: int
     restarts: int
+    work: int = 0  # QP iterations of every attempt together (what a planning budget spends)
 
 
 class ArmIK:
@@ -77,6 +78,7 @@ class ArmIK:
         target = mink.SE3.from_matrix(T_world_site)
         self._task.set_target(target)
         best: IKResult | None = None
+        work = 0
         starts = [np.asarray(q_start, dtype=float)]
         if restarts and rng is None:
             rng = np.random.default_rng(0)
@@ -85,12 +87,13 @@ class ArmIK:
                 assert rng is not None
                 starts.append(rng.uniform(self.arm.lower, self.arm.upper))
             result = self._descend(base, starts[attempt], T_world_site, attempt)
+            work += result.iterations
             if result.success:
-                return result
+                return replace(result, work=work)
             if best is None or result.position_error < best.position_error:
                 best = result
         assert best is not None
-        return best
+        return replace(best, work=work)
 
     def _descend(self, base: NDArray[np.float64], q0: NDArray[np.float64], T: Mat4, attempt: int) -> IKResult:
         q = base.copy()

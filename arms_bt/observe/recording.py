@@ -25,15 +25,16 @@ import py_trees
 import rerun as rr
 import rerun.blueprint as rrb
 
-from arms_bt.executive.plan import IN_COLLISION, NO_IK, NO_PATH, BehStep, Plan
+from arms_bt.executive.plan import BehStep, Plan
 from arms_bt.executive.tree import node_path
+from arms_bt.reasons import Reason
 from arms_bt.scene.model import SceneModel
 
 TIMELINE = "sim"
 SAMPLE_PERIOD = 0.02  # [s] body poses are recorded at 50 Hz of simulated time
 OUTCOME_COLOURS = {
-    "chosen": (40, 200, 80), "planned": (120, 160, 255), NO_IK: (230, 60, 60),
-    IN_COLLISION: (240, 160, 30), NO_PATH: (170, 80, 220),
+    "chosen": (40, 200, 80), Reason.PLANNED: (120, 160, 255), Reason.NO_IK: (230, 60, 60),
+    Reason.IN_COLLISION: (240, 160, 30), Reason.NO_PATH: (170, 80, 220), Reason.BUDGET: (120, 120, 120),
 }
 STATUS_COLOURS = {"SUCCESS": (40, 200, 80), "FAILURE": (230, 60, 60), "RUNNING": (240, 200, 40), "INVALID": (160, 160, 160)}
 GEOM_COLOUR = (190, 190, 205)
@@ -156,7 +157,8 @@ class Recorder:
             self.rec.log(f"{_plan_path(node)}/path", strip)
         for node, tried in plan.tried.items():
             chosen = plan.steps.get(node)
-            outcomes = ["chosen" if chosen and (t.candidate, t.arm) == (chosen.member.candidate, chosen.arm) else t.outcome for t in tried]
+            outcomes = ["chosen" if chosen and (t.candidate, t.arm) == (chosen.member.candidate, chosen.arm) else t.outcome.reason
+                        for t in tried]
             if not tried:
                 continue
             origins = np.array([t.T_world_pre[:3, 3] for t in tried])
@@ -164,7 +166,7 @@ class Recorder:
             self.rec.log(f"{_plan_path(node)}/candidates", rr.Arrows3D(
                 origins=origins, vectors=vectors, radii=0.003,
                 colors=[OUTCOME_COLOURS.get(o, (200, 200, 200)) for o in outcomes],
-                labels=[f"{t.arm} {t.candidate}: {o}" for t, o in zip(tried, outcomes)]))
+                labels=[f"{t.arm} {t.candidate}: {o if o == 'chosen' else t.outcome}" for t, o in zip(tried, outcomes)]))
 
     def close(self) -> None:
         self.flush()

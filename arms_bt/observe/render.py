@@ -412,7 +412,7 @@ def _outcomes(root: py_trees.behaviour.Behaviour,
 
 
 def _reason(failure: dict[str, Any]) -> str:
-    reason = str(failure.get("reason") or "")
+    reason = str(failure.get("message") or failure.get("reason") or "")
     counts = failure.get("counts")
     if isinstance(counts, dict) and counts:
         reason += " (" + ", ".join(f"{k}: {v}" for k, v in counts.items()) + ")"

@@ -5,9 +5,12 @@ from __future__ import annotations
 import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from arms_bt.executive.plan import Failure, Plan
+
+if TYPE_CHECKING:
+    from arms_bt.world.state import WorldState
 
 
 @dataclass
@@ -19,8 +22,10 @@ class Report:
     noise: float
     status: str = "failure"  # success, failure or interrupted
     timings: dict[str, float] = field(default_factory=dict)  # [s] verify, execute
+    work: dict[str, int] = field(default_factory=dict)  # checks and IK iterations of verification and re-plans
     behaviours: list[dict[str, Any]] = field(default_factory=list)
     routes: dict[str, str] = field(default_factory=dict)
+    route_outcomes: list[dict[str, Any]] = field(default_factory=list)
     failure: dict[str, Any] | None = None
     route_failures: list[dict[str, Any]] = field(default_factory=list)
     final_check: list[dict[str, Any]] = field(default_factory=list)
@@ -31,25 +36,33 @@ class Report:
         self.behaviours = [
             {
                 "node": s.node, "behaviour": s.behaviour, "objects": list(s.objects), "arm": s.arm,
-                "candidate": s.member.candidate, "planning_time": round(s.planning_time, 4),
+                "candidate": s.member.candidate, "planning_time": round(s.planning_time, 4), "work": s.work,
                 "path_waypoints": len(s.waypoints), "path_duration": round(s.path.duration, 3),
+                "predicted": predicted_facts(s.after),
             }
             for s in plan.steps.values()
         ]
         self.routes = dict(plan.routes)
-        self.route_failures = [asdict(f) for f in plan.failures]
+        self.route_outcomes = [o.as_dict() for o in plan.route_outcomes]
+        self.route_failures = [f.as_dict() for f in plan.failures]
+        self.work["verify"] = plan.work
 
     def set_failure(self, failure: Failure) -> None:
-        self.failure = asdict(failure)
+        self.failure = failure.as_dict()
 
     def to_json(self) -> str:
-        return json.dumps(asdict(self), indent=2, sort_keys=False) + "\n"
+        return json.dumps(asdict(self), indent=2, sort_keys=False, allow_nan=False) + "\n"
 
     def write(self, path: Path | None) -> None:
         if path is not None:
             tmp = Path(str(path) + ".tmp")
             tmp.write_text(self.to_json())
             tmp.replace(path)
+
+
+def predicted_facts(world: WorldState) -> dict[str, list[list[str]]]:
+    """Gr and L of a world: which hand holds what, which objects are linked."""
+    return {"grasps": [[g.arm, g.object] for g in world.grasps], "links": [list(link) for link in world.links]}
 
 
 def comparable(report: dict[str, Any]) -> dict[str, Any]:

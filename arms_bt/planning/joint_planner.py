@@ -2,9 +2,9 @@
 
 Planning is bounded by work first (a cap on validity checks, so that the same
 query gives the same answer on any machine) and by wall time only as an outer
-guard, as the task language's determinism rule asks. OMPL's random generator
-is seeded once per process (``seed_planning``); the same sequence of queries
-then gives the same paths.
+guard, as the task language's determinism rule asks. ``seed_planning``
+re-seeds OMPL per session; the same sequence of queries then gives the same
+paths.
 """
 
 from __future__ import annotations
@@ -24,15 +24,18 @@ DEFAULT_TIMEOUT = 2.0  # [s] outer wall-clock guard
 RESOLUTION = 0.05  # [rad] validity-check spacing while planning (about MoveIt's default share of the extent)
 FINE_RESOLUTION = 0.01  # [rad] the final path is re-checked at this spacing before it is returned
 
-_seeded: list[int] = []
-
-
 def seed_planning(seed: int) -> None:
-    """Seed OMPL once per process; later calls with another seed are ignored by OMPL."""
+    """Re-seed OMPL's seed generator: planners and samplers made after this draw from ``seed``.
+
+    OMPL logs an error when it is re-seeded after its first random numbers
+    (its RNG::setSeed still re-seeds the generator that later RNGs draw their
+    seeds from, and each query here builds a new planner), so the log is
+    silenced around the call. Every session calls this, so that its result
+    does not depend on the sessions that ran before it in the same process.
+    """
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    ou.RNG.setSeed(int(seed) % (2**32 - 1) + 1)  # OMPL reserves 0 for "not seeded"; seeds are 32 bits
     ou.setLogLevel(ou.LogLevel.LOG_ERROR)
-    if not _seeded:
-        ou.RNG.setSeed(int(seed) + 1)  # OMPL reserves 0 for "not seeded"
-        _seeded.append(seed)
 
 
 @dataclass(frozen=True)

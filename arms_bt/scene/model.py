@@ -40,6 +40,12 @@ class ArmInfo:
     geoms: frozenset[int]  # every geom of the arm
     bodies: frozenset[int]
 
+    def hand_ctrl(self, actuator: str) -> int:
+        """The actuator index of one of the hand's actuators (``grip``)."""
+        if actuator == "grip":
+            return self.grip_ctrl
+        raise InputError(f"the {self.name} hand has no {actuator!r} actuator")
+
 
 @dataclass(frozen=True)
 class ObjectInfo:

@@ -17,6 +17,7 @@ MINIMUM = {
     "place": (2, "place"),
     "remove_nut": (2, "tool"),
     "handover": (1, "handover"),
+    "bimanual_grasp": (1, "grasp"),
 }
 
 

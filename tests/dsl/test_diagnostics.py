@@ -114,7 +114,7 @@ def test_pick_and_place_errors_are_printed_with_line_and_caret() -> None:
     result = check(source)
     printed = [format_diagnostic(d, source) for d in result.diagnostics]
     assert printed[0] == (
-        f"{TASK_PATH}:3:9: error[E013]: unknown behaviour `powr_grasp`; the behaviours are handover, pinch_grasp, "
+        f"{TASK_PATH}:3:9: error[E013]: unknown behaviour `powr_grasp`; the behaviours are bimanual_grasp, handover, pinch_grasp, "
         "place, power_grasp, remove_nut, tool_use_grasp\n"
         "    beh powr_grasp(block) arm right\n"
         "        ^^^^^^^^^^\n"

@@ -1,9 +1,10 @@
-"""The behaviour library as the task language sees it: names, object counts, arms, options.
+"""What the task language knows of a behaviour: its name, objects and their roles, arms, options.
 
-The checker reads only :data:`REGISTRY`, so a behaviour added here is
-checked (object count, arms, its own options) without changing the checker.
-The expected motions and end-conditions of each behaviour live beside this
-module; this file must stay free of heavy imports (``arms-bt check`` loads it).
+Each behaviour module (``arms_bt/manipulation/behaviours/NAME.py``) declares
+its ``SPEC``; the checker reads only these specs (through
+``arms_bt.manipulation.behaviours.REGISTRY``), so a new behaviour is checked
+(object count, roles, arms, its own options) without changing the checker.
+This file must stay free of heavy imports (``arms-bt check`` loads it).
 """
 
 from __future__ import annotations
@@ -13,9 +14,18 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Literal
 
-__all__ = ["NODE_OPTIONS", "REGISTRY", "BehaviourSpec", "OptionKind", "OptionSpec", "get"]
+__all__ = ["NODE_OPTIONS", "ROLES", "BehaviourSpec", "OptionKind", "OptionSpec"]
 
 OptionKind = Literal["int", "duration", "length", "arm", "bool", "float"]
+
+ROLES: Mapping[str, str] = MappingProxyType({
+    "movable": "a movable object (a hand can pick it up)",
+    "surface": "a surface to put things on (the scene has a site NAME_surface)",
+    "tool": "a tool with a working end",
+    "nut": "a nut on a bolt",
+    "fixture": "a fixed fixture",
+})
+"""The roles a scene may give its objects (``<text name="arms_bt:role:OBJECT" data="ROLE ..."/>``)."""
 
 
 @dataclass(frozen=True)
@@ -41,6 +51,7 @@ class BehaviourSpec:
     """A behaviour of the library: ``beh NAME(PRIMARY[, SECONDARY])``.
 
     ``arms`` lists the arms that may perform it; ``None`` means any arm of the scene.
+    ``roles[i]`` is the role that the i-th object must play (primary, then secondary).
     """
 
     name: str
@@ -50,6 +61,7 @@ class BehaviourSpec:
     kind: Literal["grasp", "place", "tool", "handover"]
     options: tuple[OptionSpec, ...] = ()
     doc: str = ""
+    roles: tuple[str, ...] = ()
 
     def option(self, key: str) -> OptionSpec | None:
         return next((o for o in self.options if o.key == key), None)
@@ -62,36 +74,3 @@ NODE_OPTIONS: tuple[OptionSpec, ...] = (
     OptionSpec("tolerance", "length", "drift of W_est from W_model allowed before re-planning", minimum=0.0),
 )
 """Options that every node accepts (a block passes them down as defaults)."""
-
-
-def _spec(*specs: BehaviourSpec) -> Mapping[str, BehaviourSpec]:
-    return MappingProxyType({s.name: s for s in specs})
-
-
-REGISTRY: Mapping[str, BehaviourSpec] = _spec(
-    BehaviourSpec("power_grasp", 1, 1, None, "grasp", doc="whole-hand grasp of the primary object, then lift"),
-    BehaviourSpec(
-        "tool_use_grasp", 1, 1, None, "grasp",
-        doc="grasp that leaves the tool's trigger under a finger and its working end free",
-    ),
-    BehaviourSpec("pinch_grasp", 1, 1, None, "grasp", doc="fingertip grasp of a small object"),
-    BehaviourSpec("place", 2, 2, None, "place", doc="put the held primary on the secondary (a surface) and let go"),
-    BehaviourSpec(
-        "remove_nut", 2, 2, None, "tool",
-        doc="bring the held tool (primary) onto the nut (secondary), press the trigger until the nut is off",
-    ),
-    BehaviourSpec(
-        "handover", 1, 1, None, "handover",
-        options=(OptionSpec("to", "arm", "the receiving arm", required=True),),
-        doc="pass the held object from one hand to the other; both arms move",
-    ),
-)
-"""Every behaviour of the library, by name."""
-
-
-def get(name: str) -> BehaviourSpec:
-    """The behaviour called ``name``; raises ``KeyError`` listing the known ones."""
-    try:
-        return REGISTRY[name]
-    except KeyError:
-        raise KeyError(f"unknown behaviour {name!r}; known: {', '.join(sorted(REGISTRY))}") from None

@@ -1,0 +1,153 @@
+"""The Behaviour base: everything that one behaviour of the library is, in one place.
+
+A behaviour module (``arms_bt/manipulation/behaviours/NAME.py``) holds its
+``SPEC`` (what the task language checks) and a subclass of :class:`Behaviour`
+that gives, for the world it is handed:
+
+- ``candidates``: its manipulation set, made offline from the object models;
+- ``precondition``: what must hold before any candidate is tried (a place
+  needs the object in this hand);
+- ``poses``: where a candidate puts the tool site: the pre-pose that PLAN ARM
+  TO POSE must reach, the contact pose, the poses the behaviour's own motion
+  passes, and the after-pose (lifted, retreated);
+- ``motion``: the expected motion as phases (approach, hand actions, moves,
+  retreat), which W_model simulates and MuJoCo executes alike;
+- ``effect``: the end-conditions on W_model (Gr, L, object poses);
+- ``success``: the same end-conditions read from physics (contacts, poses,
+  joint values), which also serves the final check of a run.
+
+Verification, execution, reports and pictures treat every behaviour alike:
+nothing outside ``arms_bt.manipulation`` switches on a behaviour's name.
+This module is imported by ``arms-bt check``: heavy modules are named
+through :func:`arms_bt.lazy.lazy_module` and load on first use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, ClassVar
+
+from arms_bt.lazy import lazy_module
+from arms_bt.reasons import Reason, Rejection
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+    from arms_bt.execution.sim import Simulation
+    from arms_bt.manipulation import phases
+    from arms_bt.manipulation.sets import Candidate
+    from arms_bt.manipulation.spec import BehaviourSpec
+    from arms_bt.scene import model
+    from arms_bt.scene.model import SceneModel
+    from arms_bt.world import pose
+    from arms_bt.world.pose import Mat4
+    from arms_bt.world.state import WorldState
+else:
+    model = lazy_module("arms_bt.scene.model")
+    phases = lazy_module("arms_bt.manipulation.phases")
+    pose = lazy_module("arms_bt.world.pose")
+
+__all__ = ["Behaviour", "Member", "Outcome", "Poses"]
+
+
+@dataclass(frozen=True)
+class Poses:
+    """Tool-site poses T_world_site of one candidate: where its motion passes."""
+
+    pre: Mat4  # the planned path ends here
+    contact: Mat4  # where the hand acts (fingers close or open, the socket seats)
+    after: Mat4  # lifted or retreated
+    via: tuple[Mat4, ...] = ()  # poses the behaviour's own motion passes between contact and after
+
+
+@dataclass(frozen=True)
+class Member:
+    """One entry m of a manipulation set M, resolved for an arm in a world."""
+
+    candidate: str
+    rank: int
+    arm: str
+    poses: Poses
+    q_pre: NDArray[np.float64]  # shape (7,)
+    q_contact: NDArray[np.float64]
+    q_after: NDArray[np.float64]
+    cost: float  # [rad] joint distance of q_pre from the arm's current values
+    q_via: tuple[NDArray[np.float64], ...] = ()  # one per Poses.via
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """A behaviour's end-conditions as read from physics: ok, or the reason they do not hold."""
+
+    ok: bool
+    message: str
+    rejection: Rejection | None = None
+    details: dict[str, object] = field(default_factory=dict)  # measured values (positions, contacts) for reports
+
+    @classmethod
+    def failed(cls, reason: Reason, message: str, detail: str = "", **details: object) -> Outcome:
+        return cls(False, message, Rejection(reason, detail), dict(details))
+
+
+class Behaviour:
+    """The base of every executable behaviour; subclasses override what differs."""
+
+    spec: ClassVar[BehaviourSpec]
+    rank_by_motion: ClassVar[bool] = True
+    """Rank the set by the joint distance of its pre-poses from the arm (else by the offline rank)."""
+    closes_hand: ClassVar[bool] = True
+    """The hand closes at the contact pose (a grasp), else opens (a place)."""
+    lasting: ClassVar[bool] = False
+    """Its success is a state that must still hold at the end of a run (a place), checked again then."""
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    def precondition(self, world: WorldState, arm: str, objects: tuple[str, ...]) -> Rejection | None:
+        """Why no candidate can work for ``arm`` in ``world``, or None."""
+        return None
+
+    def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
+        raise NotImplementedError
+
+    def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
+        raise NotImplementedError
+
+    def touches(self, objects: tuple[str, ...]) -> frozenset[str]:
+        """Objects that the behaviour's own motion may touch (left out of its collision checks)."""
+        return frozenset(objects)
+
+    def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
+        """The expected motion from the pre-pose: approach, hand action, leave."""
+        return (
+            phases.ArmMotion.between(member.arm, member.q_pre, member.q_contact),
+            phases.HandAction(member.arm, "grip", model.GRIP_CLOSED if self.closes_hand else model.GRIP_OPEN),
+            phases.ArmMotion.between(member.arm, member.q_contact, *member.q_via, member.q_after),
+        )
+
+    def effect(self, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
+        """W_model after the behaviour (its motion already simulated): Gr, L and object poses."""
+        raise NotImplementedError
+
+    def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
+        """The end-conditions read from MuJoCo."""
+        raise NotImplementedError
+
+    def lasting_key(self, objects: tuple[str, ...]) -> str:
+        """The object whose state a lasting success concerns (the last behaviour per key is checked at the end)."""
+        return objects[0]
+
+
+def held_by(world: WorldState, arm: str, obj: str) -> Rejection | None:
+    """NOT_HELD unless ``arm`` holds ``obj`` in ``world`` (the precondition of place and of tool use)."""
+    grasp = world.grasp_of(arm)
+    if grasp is None or grasp.object != obj:
+        return Rejection(Reason.NOT_HELD)
+    return None
+
+
+def lift(T: Mat4, dz: float) -> Mat4:
+    """T moved by dz [m] along world z."""
+    return pose.translation(0.0, 0.0, dz) @ T

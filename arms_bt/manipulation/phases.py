@@ -1,0 +1,88 @@
+"""The phases a motion is made of, each applicable to either world.
+
+A phase is one step of an expected motion: follow a joint trajectory, work
+a hand actuator. ``simulate`` applies it to W_model (perfect control: the arm
+ends where it was sent); ``execute`` runs it in MuJoCo as a generator that
+advances physics one slice per ``next()`` (so that a py_trees leaf never
+blocks). A behaviour with a controller of its own (follow a nut as it rises)
+defines its phase in its own module; the worlds call ``phase.simulate`` and
+``phase.execute`` and know no phase by name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from functools import cached_property
+from typing import TYPE_CHECKING, Literal, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from arms_bt.planning.timing import Trajectory, time_path
+
+if TYPE_CHECKING:
+    from arms_bt.executive.worlds import ModelWorld, PhysicalWorld
+
+__all__ = ["CONTROL_DT", "BEHAVIOUR_SPEED", "ArmMotion", "HandAction", "Phase"]
+
+CONTROL_DT = 0.002  # [s] trajectories are sampled at the physics step
+BEHAVIOUR_SPEED = 0.5  # [rad/s] joint speed limit of a behaviour's own (contact) motions
+BEHAVIOUR_ACCEL = 1.0  # [rad/s^2]
+
+Actuator = Literal["grip", "trigger"]
+
+
+class Phase(Protocol):
+    arm: str
+
+    def simulate(self, world: ModelWorld) -> None: ...
+
+    def execute(self, world: PhysicalWorld) -> Iterator[None]: ...
+
+
+@dataclass(frozen=True)
+class ArmMotion:
+    """Follow a joint path of one arm (a held object moves with the hand).
+
+    ``timed`` is the path's timing when it has one already (a planned path);
+    otherwise it is timed by toppra at a behaviour's slow speed when first
+    executed (W_model needs only its end).
+    """
+
+    arm: str
+    waypoints: NDArray[np.float64]  # shape (N, 7)
+    timed: Trajectory | None = None
+
+    @classmethod
+    def between(cls, arm: str, *qs: NDArray[np.float64]) -> ArmMotion:
+        """A slow joint-interpolated motion through the given joint values (a behaviour's own motion)."""
+        return cls(arm, np.array(qs))
+
+    @cached_property
+    def trajectory(self) -> Trajectory:
+        if self.timed is not None:
+            return self.timed
+        return time_path(self.waypoints, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL)
+
+    def simulate(self, world: ModelWorld) -> None:
+        world.set_arm(self.arm, self.waypoints[-1])
+
+    def execute(self, world: PhysicalWorld) -> Iterator[None]:
+        return world.track(self.arm, self.trajectory)
+
+
+@dataclass(frozen=True)
+class HandAction:
+    """Command a hand actuator (the grip's finger travel [m], the trigger finger's travel [m]) and wait."""
+
+    arm: str
+    actuator: Actuator
+    value: float
+    duration: float = 0.5  # [s]
+
+    def simulate(self, world: ModelWorld) -> None:
+        world.set_hand(self.arm, self.actuator, self.value)
+
+    def execute(self, world: PhysicalWorld) -> Iterator[None]:
+        return world.hand(self.arm, self.actuator, self.value, self.duration)
