@@ -154,7 +154,7 @@ class Session:
 
     def _failure_text(self) -> str:
         f = self.report.failure or {}
-        return f"{f.get('node')}: {f.get('reason')}"
+        return f"{f.get('node')}: {f.get('message') or f.get('reason')}"
 
 
 @dataclass(frozen=True)

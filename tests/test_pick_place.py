@@ -12,7 +12,9 @@ from py_trees.common import Status
 from arms_bt.executive.execute import Executor
 from arms_bt.executive.worlds import PhysicalWorld
 from arms_bt.observe.report import comparable
-from arms_bt.session import Request, Session
+from arms_bt.manipulation.behaviours import implementation
+from arms_bt.reasons import Reason
+from arms_bt.session import Request, Session, final_check
 
 TASK = Path(__file__).resolve().parents[1] / "tasks" / "pick_place.task"
 TABLE_TOP = 0.70  # [m]
@@ -49,10 +51,23 @@ def test_opening_the_fingers_mid_carry_drops_the_block():
     lifted = sim.object_pose("block")[2, 3]
     assert lifted > TABLE_TOP + 0.1
     assert session.estimator.estimate().holder_of("block") == arm
+    grasp = implementation("power_grasp")
+    assert grasp.success(sim, arm, ("block",)).ok
     sim.data.ctrl[sim.scene.arms[arm].grip_ctrl] = 0.05  # open
     sim.run(1.0)
     assert sim.object_pose("block")[2, 3] < TABLE_TOP + 0.05
     assert session.estimator.estimate().holder_of("block") is None
+    outcome = grasp.success(sim, arm, ("block",))
+    assert not outcome.ok and outcome.rejection.reason is Reason.NOT_GRASPED
+
+
+def test_a_place_that_never_ran_fails_the_final_check():
+    session = Session(Request(TASK, None, seed=0, noise=0.0), "run")
+    root, plan = session.verify()
+    executor = Executor(session.ctx, plan, PhysicalWorld(session.sim, session.estimator))  # never ticked
+    (check,) = final_check(executor)
+    assert check.node == "pick_place/linked/place(block, tray)"
+    assert not check.outcome.ok and check.outcome.rejection.reason is Reason.NEVER_RAN
 
 
 @pytest.mark.parametrize("seed", [4])

@@ -59,3 +59,39 @@ def test_what_cannot_be_done_yet_fails_its_node_and_falls_back(tmp_path, stateme
     _, plan = session.verify()
     assert plan.routes == {"t/choose": "linked"}
     assert any(reason in fail.message and fail.reason is Reason.UNSUPPORTED for fail in plan.failures)
+
+
+def test_a_linked_group_blames_the_member_that_really_failed(tmp_path):
+    f = tmp_path / "three.task"
+    f.write_text('scene "tabletop"\ntask t {\n    linked {\n        beh power_grasp(block)\n        beh place(block, tray)\n'
+                 '        beh place(block, table)\n    }\n}\n')
+    session = Session(Request(f, None, seed=0), "verify")
+    with pytest.raises(TaskFailed, match=r"place\(block, table\)"):
+        session.verify()
+    failure = session.report.failure
+    assert failure["node"] == "t/linked/place(block, table)"
+    assert failure["counts"] == {"object not held by this arm": failure["tried"]} and failure["tried"] > 0
+    grasp = next(r for r in session.report.route_failures if r["node"] == "t/linked/power_grasp(block)")
+    assert grasp["reason"] == Reason.LATER_MEMBER_FAILED.value
+    for r in session.report.route_failures:
+        assert r["tried"] == sum(r["counts"].values())
+
+
+def test_routes_report_why_each_earlier_route_was_not_taken_and_later_ones_not_tried(tmp_path):
+    f = tmp_path / "routes.task"
+    f.write_text('scene "tabletop"\ntask t {\n    choose {\n        route far { beh power_grasp(tray) }\n'
+                 '        route near { linked { beh power_grasp(block)\n beh place(block, tray) } }\n'
+                 '        route spare { linked { beh power_grasp(block) arm left\n beh place(block, tray) } }\n    }\n}\n')
+    session = Session(Request(f, None, seed=0), "verify")
+    session.verify()
+    outcomes = {o["route"]: o for o in session.report.route_outcomes}
+    assert [o["route"] for o in session.report.route_outcomes] == ["route far", "route near", "route spare"]
+    assert outcomes["route far"]["status"] == "failed"
+    assert outcomes["route far"]["failure"]["node"] == "t/choose/route far/power_grasp(tray)"
+    assert outcomes["route near"]["status"] == "chosen" and outcomes["route spare"]["status"] == "not tried"
+    certified = Session(Request(f, None, seed=0, all_routes=True), "verify")
+    certified.verify()
+    statuses = {o["route"]: o["status"] for o in certified.report.route_outcomes}
+    assert statuses == {"route far": "failed", "route near": "chosen", "route spare": "feasible"}
+    assert [{k: v for k, v in b.items() if k != "planning_time"} for b in certified.report.behaviours] == [
+        {k: v for k, v in b.items() if k != "planning_time"} for b in session.report.behaviours]  # the plan itself is unchanged

@@ -24,6 +24,7 @@ through :func:`arms_bt.lazy.lazy_module` and load on first use.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, ClassVar
 
@@ -90,8 +91,8 @@ class Outcome:
         return cls(False, message, Rejection(reason, detail), dict(details))
 
 
-class Behaviour:
-    """The base of every executable behaviour; subclasses override what differs."""
+class Behaviour(ABC):
+    """The base of every executable behaviour: the abstract parts each one must give, defaults for the rest."""
 
     spec: ClassVar[BehaviourSpec]
     rank_by_motion: ClassVar[bool] = True
@@ -109,9 +110,11 @@ class Behaviour:
         """Why no candidate can work for ``arm`` in ``world``, or None."""
         return None
 
+    @abstractmethod
     def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
         raise NotImplementedError
 
+    @abstractmethod
     def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
         raise NotImplementedError
 
@@ -127,10 +130,12 @@ class Behaviour:
             phases.ArmMotion.between(member.arm, member.q_contact, *member.q_via, member.q_after),
         )
 
+    @abstractmethod
     def effect(self, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
         """W_model after the behaviour (its motion already simulated): Gr, L and object poses."""
         raise NotImplementedError
 
+    @abstractmethod
     def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
         """The end-conditions read from MuJoCo."""
         raise NotImplementedError
