@@ -11,8 +11,8 @@ from py_trees.common import Status
 
 from arms_bt.executive.execute import Executor
 from arms_bt.executive.worlds import PhysicalWorld
-from arms_bt.observe.report import comparable
 from arms_bt.manipulation.behaviours import implementation
+from arms_bt.observe.report import comparable
 from arms_bt.reasons import Reason
 from arms_bt.session import Request, Session, final_check
 

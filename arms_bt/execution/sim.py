@@ -92,6 +92,14 @@ class Simulation:
         T[:3, 3] = self.data.site_xpos[s]
         return T
 
+    def site_pose_named(self, name: str) -> Mat4:
+        """T_world_site of the scene's site ``name`` now."""
+        s = self.model.site(name).id
+        T = np.eye(4)
+        T[:3, :3] = self.data.site_xmat[s].reshape(3, 3)
+        T[:3, 3] = self.data.site_xpos[s]
+        return T
+
     def touching(self, geoms_a: frozenset[int], geoms_b: frozenset[int]) -> set[int]:
         """Geoms of ``geoms_a`` in contact with any geom of ``geoms_b``."""
         found = set()

@@ -167,7 +167,8 @@ class Verifier:
         """The node that really failed among the failures logged since ``start`` (under ``prefix``, a subtree's id)."""
         inside = [f for f in self.log[start:] if not prefix or f.node == prefix or f.node.startswith(prefix + "/")]
         own = [f for f in inside if f.own]
-        return (own or inside or [None])[-1]
+        found = own or inside
+        return found[-1] if found else None
 
     def _route_outcomes(self, root: py_trees.behaviour.Behaviour, chosen: dict[str, str]) -> list[RouteOutcome]:
         out = []

@@ -45,7 +45,7 @@ class ModelWorld:
         yield from ()
 
     def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
-        self.world = behaviour.effect(self.world, member, objects)
+        self.world = behaviour.effect(self.ctx.scene, self.world, member, objects)
         return Outcome(True, "predicted")
 
     def set_arm(self, arm: str, q: NDArray[np.float64]) -> None:

@@ -131,7 +131,7 @@ class Behaviour(ABC):
         )
 
     @abstractmethod
-    def effect(self, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
+    def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
         """W_model after the behaviour (its motion already simulated): Gr, L and object poses."""
         raise NotImplementedError
 

@@ -40,7 +40,7 @@ class GraspBehaviour(Behaviour):
         contact = world.objects[objects[0]] @ c.T
         return Poses(contact @ pose.translation(0.0, 0.0, -c.approach), contact, lift(contact, c.lift))
 
-    def effect(self, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
+    def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
         obj = objects[0]
         T_site_object = pose.inv(member.poses.contact) @ world.objects[obj]
         w = world.with_grasp(state.Grasp(member.arm, obj, T_site_object))

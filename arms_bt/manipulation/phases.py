@@ -34,7 +34,8 @@ Actuator = Literal["grip", "trigger"]
 
 
 class Phase(Protocol):
-    arm: str
+    @property
+    def arm(self) -> str: ...
 
     def simulate(self, world: ModelWorld) -> None: ...
 

@@ -2,8 +2,11 @@
 
 Files live in ``models/manipulation/OBJECT/BEHAVIOUR.json`` and are written by
 ``tools/gen_manipulation_sets.py`` from the objects' geometry. A grasp file
-holds ``T_object_site`` candidates; a place file holds, per supporting
-surface, ``T_surface_object`` candidates (the object's pose on that surface).
+holds ``T_object_site`` candidates; a file of a behaviour with a secondary
+object holds them per secondary: a place file, per supporting surface,
+``T_surface_object`` candidates (the object's pose on that surface); a
+remove_nut file, per nut, ``T_nutsite_socketsite`` candidates (where the
+tool's working end seats on the nut).
 """
 
 from __future__ import annotations
@@ -50,7 +53,7 @@ def _read(path: Path) -> dict:
 
 
 def load_set(obj: str, behaviour: str, surface: str | None = None, root: Path | None = None) -> ManipulationSet:
-    """The offline set for (object, behaviour[, surface]); raises Unsupported if none was generated."""
+    """The offline set for (object, behaviour[, secondary]); raises Unsupported if none was generated."""
     path = (root or manipulation_dir()) / obj / f"{behaviour}.json"
     if not path.is_file():
         raise Unsupported(f"no manipulation set for {behaviour}({obj}): {path} is missing (see tools/gen_manipulation_sets.py)")
@@ -58,7 +61,7 @@ def load_set(obj: str, behaviour: str, surface: str | None = None, root: Path | 
     if surface is None:
         raw = data["candidates"]
     else:
-        surfaces = data.get("surfaces", {})
+        surfaces = data.get("surfaces") or data.get("secondaries") or {}
         if surface not in surfaces:
             raise Unsupported(
                 f"no manipulation set for {behaviour}({obj}, {surface}): {path} knows the surfaces {', '.join(sorted(surfaces))}"

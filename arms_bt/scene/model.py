@@ -129,6 +129,22 @@ class SceneModel:
         """World position [m] of the arm's shoulder (its first joint), shape (3,)."""
         return self._rest.xpos[self._id(mujoco.mjtObj.mjOBJ_BODY, f"{arm}/link1")].copy()
 
+    def T_object_site(self, obj: str, site: str) -> NDArray[np.float64]:
+        """Where the site ``site`` is in the frame of object ``obj``, at the scene's rest configuration, (4, 4)."""
+        d, s = self._rest, self._id(mujoco.mjtObj.mjOBJ_SITE, site)
+        b = self.objects[obj].body_id
+        T_wb, T_ws = np.eye(4), np.eye(4)
+        T_wb[:3, :3], T_wb[:3, 3] = d.xmat[b].reshape(3, 3), d.xpos[b]
+        T_ws[:3, :3], T_ws[:3, 3] = d.site_xmat[s].reshape(3, 3), d.site_xpos[s]
+        return np.linalg.inv(T_wb) @ T_ws
+
+    def numeric(self, name: str) -> NDArray[np.float64]:
+        """A ``<numeric>`` of the scene's ``<custom>`` (``arms_bt:...``); InputError naming it if missing."""
+        value = self._custom_numeric(name, np.empty(0))
+        if not len(value):
+            raise InputError(f"{self.path}: the scene declares no <numeric name={name!r}>")
+        return value
+
     def _custom_numeric(self, name: str, default: NDArray[np.float64]) -> NDArray[np.float64]:
         i = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_NUMERIC, name)
         if i < 0:

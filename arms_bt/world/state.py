@@ -50,6 +50,10 @@ class WorldState:
     def without_grasp(self, arm: str) -> WorldState:
         return replace(self, grasps=tuple(g for g in self.grasps if g.arm != arm))
 
+    def without_link(self, obj: str) -> WorldState:
+        """L without the links of ``obj`` (a nut taken off its bolt)."""
+        return replace(self, links=tuple(link for link in self.links if obj not in link))
+
     def with_gripper(self, arm: str, travel: float) -> WorldState:
         return replace(self, grippers={**self.grippers, arm: float(travel)})
 

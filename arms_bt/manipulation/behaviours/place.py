@@ -59,7 +59,7 @@ class Place(Behaviour):
         contact = T_world_object @ pose.inv(grasp.T_site_object)
         return Poses(lift(contact, c.approach), contact, contact @ pose.translation(0.0, 0.0, -c.lift))
 
-    def effect(self, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
+    def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
         grasp = world.grasp_of(member.arm)
         assert grasp is not None
         placed = member.poses.contact @ grasp.T_site_object
@@ -78,7 +78,7 @@ def on_surface(sim: Simulation, obj: str, surface: str) -> Outcome:
     top = (sim.object_pose(surface) @ scene.surfaces[surface])[2, 3] if surface in scene.surfaces else hi[2]
     geoms = scene.objects[obj].geoms
     hands = frozenset().union(*(a.geoms for a in scene.arms.values()))
-    details = {"position": [round(float(v), 4) for v in p], "surface": surface}
+    details: dict[str, object] = {"position": [round(float(v), 4) for v in p], "surface": surface}
     if sim.touching(geoms, hands):
         return Outcome.failed(Reason.TOUCHED, f"{obj} on {surface}: touched by a hand", obj, **details)
     if not sim.touching(geoms, scene.objects[surface].geoms):

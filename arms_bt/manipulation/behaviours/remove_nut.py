@@ -1,8 +1,178 @@
-"""remove_nut(TOOL, NUT): bring the held tool onto the nut, press the trigger until the nut is off the bolt."""
+"""remove_nut(TOOL, NUT): bring the held tool onto the nut, press the trigger until the nut is off the bolt.
+
+A candidate is T_nutsite_socketsite: where the tool's working end (site
+``TOOL/socket``, z out of the tool) seats on the nut's outer face (site
+``NUT``, z out along the bolt), pressed in by a few millimetres so that the
+socket's spring float is compressed; the candidates differ by the tool's roll
+about the bolt axis. The hand's poses follow from the grasp offset in Gr.
+
+The expected motion: approach along the bolt axis to the seat; then, with the
+trigger finger pressing the trigger, follow the nut as it rises (the socket
+turns it through the tool's own mechanism, which alone runs the socket motor)
+until the nut leaves the thread; release the trigger; retreat along the axis.
+On W_model the end-condition is the linkage list without (NUT, its bolt) and
+the nut resting on the catch below the bolt's tip; in physics it is read from
+MuJoCo: the nut's thread released, the nut clear of the bolt's tip by
+CLEAR_OF_TIP, and no nut-bolt contact.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from arms_bt.lazy import lazy_module
+from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, held_by
 from arms_bt.manipulation.spec import BehaviourSpec
+from arms_bt.reasons import Reason, Rejection
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+    from arms_bt.execution.sim import Simulation
+    from arms_bt.executive.worlds import ModelWorld, PhysicalWorld
+    from arms_bt.manipulation import phases, sets
+    from arms_bt.manipulation.sets import Candidate
+    from arms_bt.scene import model
+    from arms_bt.scene.model import SceneModel
+    from arms_bt.world import pose
+    from arms_bt.world.pose import Mat4
+    from arms_bt.world.state import WorldState
+else:
+    np = lazy_module("numpy")
+    phases = lazy_module("arms_bt.manipulation.phases")
+    sets = lazy_module("arms_bt.manipulation.sets")
+    model = lazy_module("arms_bt.scene.model")
+    pose = lazy_module("arms_bt.world.pose")
 
 SPEC = BehaviourSpec("remove_nut", 2, 2, None, "tool", roles=("tool", "nut"),
                      doc="bring the held tool (primary) onto the nut (secondary), press the trigger until the nut is off")
+
+FOLLOW_POINTS = 4  # poses along the bolt axis the follow passes (IK solved for each in verification)
+RUN_OUT = 0.004  # [m] the follow goes this far past the thread's length
+TRIGGER_DEADLINE = 8.0  # [s] of pressing before the behaviour gives up (9 turns take about 3.3 s)
+CLEAR_OF_TIP = 0.005  # [m] a removed nut is at least this far past the bolt's tip, along its axis
+
+
+class RemoveNut(Behaviour):
+    spec = SPEC
+    lasting = True
+
+    def precondition(self, world: WorldState, arm: str, objects: tuple[str, ...]) -> Rejection | None:
+        return held_by(world, arm, objects[0])
+
+    def lasting_key(self, objects: tuple[str, ...]) -> str:
+        return objects[1]
+
+    def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
+        tool, nut = objects
+        return sets.load_set(tool, self.name, nut).candidates
+
+    def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
+        tool, nut = objects
+        grasp = world.grasp_of(arm)
+        assert grasp is not None and grasp.object == tool  # the precondition
+        T_world_nut = world.objects[nut] @ scene.T_object_site(nut, nut)
+        T_site_socket = grasp.T_site_object @ scene.T_object_site(tool, f"{tool}/socket")
+        contact = T_world_nut @ c.T @ pose.inv(T_site_socket)
+        axis = T_world_nut[:3, 2]  # out along the bolt, towards where the nut goes
+        length = thread_length(scene, nut)
+        along = [length * (k + 1) / FOLLOW_POINTS for k in range(FOLLOW_POINTS - 1)] + [length + RUN_OUT]
+        return Poses(_along(contact, axis, c.approach), contact, _along(contact, axis, length + RUN_OUT + c.lift),
+                     tuple(_along(contact, axis, d) for d in along))
+
+    def touches(self, objects: tuple[str, ...]) -> frozenset[str]:
+        return frozenset(objects)
+
+    def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
+        arm, nut = member.arm, objects[1]
+        return (
+            phases.ArmMotion.between(arm, member.q_pre, member.q_contact),
+            FollowNut(arm, nut, (member.q_contact, *member.q_via)),
+            phases.HandAction(arm, "trigger", model.TRIGGER_RETRACTED, 0.2),
+            phases.ArmMotion.between(arm, member.q_via[-1], member.q_after),
+        )
+
+    def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
+        tool, nut = objects
+        catch = scene.declaration.catches.get(nut)
+        w = world.without_link(nut)
+        if catch is not None:  # where the freed nut comes to rest: flat on the catch's surface, at its middle
+            T = world.objects[catch] @ scene.surfaces[catch] @ pose.translation(0.0, 0.0, nut_half_thickness(scene, nut))
+            w = w.with_object(nut, T)
+        return w
+
+    def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
+        return nut_removed(sim, objects[1])
+
+
+@dataclass(frozen=True)
+class FollowNut:
+    """Press the trigger and follow the nut as it rises, until its thread lets it go (or the deadline)."""
+
+    arm: str
+    nut: str
+    qs: tuple[NDArray[np.float64], ...]  # the arm at the seat and at each follow pose along the bolt axis
+
+    def simulate(self, world: ModelWorld) -> None:
+        world.set_arm(self.arm, self.qs[-1])
+
+    def execute(self, world: PhysicalWorld) -> Iterator[None]:
+        sim = world.sim
+        info, thread = sim.scene.arms[self.arm], sim.mechanisms.threads[self.nut]
+        length = thread_length(sim.scene, self.nut)
+        marks = np.array([length * k / FOLLOW_POINTS for k in range(FOLLOW_POINTS)] + [length + RUN_OUT])
+        qs = np.array(self.qs)
+        start = thread.rise(sim.data)
+        sim.data.ctrl[info.hand_ctrl("trigger")] = model.TRIGGER_EXTENDED
+        t_end, k = sim.time + TRIGGER_DEADLINE, 0
+        while sim.time < t_end and not thread.released:
+            rise = thread.rise(sim.data) - start
+            sim.data.ctrl[info.ctrl_adr] = [np.interp(rise, marks, qs[:, j]) for j in range(qs.shape[1])]
+            sim.step(10)
+            k += 1
+            if k % 5 == 0:
+                yield
+        sim.data.ctrl[info.ctrl_adr] = qs[-1]
+        yield
+
+
+def _along(T: Mat4, axis: NDArray[np.float64], d: float) -> Mat4:
+    out = T.copy()
+    out[:3, 3] = T[:3, 3] + axis * d
+    return out
+
+
+def thread_length(scene: SceneModel, nut: str) -> float:
+    """[m] how far the nut rises along the bolt before it is off (the scene's ``arms_bt:thread_length:NUT``)."""
+    return float(scene.numeric(f"arms_bt:thread_length:{nut}")[0])
+
+
+def nut_half_thickness(scene: SceneModel, nut: str) -> float:
+    """[m] from the nut's centre to its outer face (the site ``NUT``)."""
+    return float(scene.T_object_site(nut, nut)[2, 3])
+
+
+def nut_removed(sim: Simulation, nut: str) -> Outcome:
+    """Whether ``nut`` is off its bolt, read from MuJoCo: thread released, clear of the tip, not touching the bolt."""
+    thread = sim.mechanisms.threads[nut]
+    bolt = sim.scene.declaration.threads.get(nut)
+    T_tip = sim.site_pose_named(f"{bolt}_tip") if bolt else None
+    p = sim.object_pose(nut)[:3, 3]
+    details: dict[str, object] = {"position": [round(float(v), 4) for v in p], "rise": round(thread.rise(sim.data), 4)}
+    if not thread.released:
+        return Outcome.failed(Reason.NOT_REMOVED, f"{nut} is still on its thread (rise {thread.rise(sim.data) * 1000:.1f} mm)",
+                              nut, **details)
+    if T_tip is not None:
+        past = float((p - T_tip[:3, 3]) @ T_tip[:3, 2])
+        details["past_tip"] = round(past, 4)
+        if past < CLEAR_OF_TIP:
+            return Outcome.failed(Reason.NOT_REMOVED, f"{nut} is only {past * 1000:.1f} mm past the tip of {bolt}", nut, **details)
+        if sim.touching(sim.scene.objects[nut].geoms, sim.scene.objects[bolt].geoms):
+            return Outcome.failed(Reason.NOT_REMOVED, f"{nut} still touches {bolt}", nut, **details)
+    return Outcome(True, f"{nut} is off {bolt or 'its bolt'}", None, details)
+
+
+BEHAVIOUR = RemoveNut
