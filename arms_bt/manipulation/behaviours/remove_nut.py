@@ -41,7 +41,6 @@ if TYPE_CHECKING:
     from arms_bt.world.pose import Mat4
     from arms_bt.world.state import WorldState
 else:
-    np = lazy_module("numpy")
     phases = lazy_module("arms_bt.manipulation.phases")
     sets = lazy_module("arms_bt.manipulation.sets")
     model = lazy_module("arms_bt.scene.model")
@@ -120,6 +119,8 @@ class FollowNut:
         world.set_arm(self.arm, self.qs[-1])
 
     def execute(self, world: PhysicalWorld) -> Iterator[None]:
+        import numpy as np  # here, not at the top: `arms-bt check` imports this module and must not load NumPy
+
         sim = world.sim
         info, thread = sim.scene.arms[self.arm], sim.mechanisms.threads[self.nut]
         length = thread_length(sim.scene, self.nut)
@@ -140,9 +141,9 @@ class FollowNut:
 
 
 def _along(T: Mat4, axis: NDArray[np.float64], d: float) -> Mat4:
-    out = T.copy()
-    out[:3, 3] = T[:3, 3] + axis * d
-    return out
+    """T moved by d [m] along a world axis."""
+    dx, dy, dz = (float(v) * d for v in axis)
+    return pose.translation(dx, dy, dz) @ T
 
 
 def thread_length(scene: SceneModel, nut: str) -> float:
