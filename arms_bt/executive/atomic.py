@@ -67,14 +67,14 @@ def generate_manipulation_set(
         checks_before = free.checks + touching.checks
         poses = behaviour.poses(ctx.scene, world, arm, objects, c)
         pre = ik.solve(poses.pre, q_now, qpos, restarts=IK_RESTARTS, rng=ctx.rng)
-        budget.spend(ik_iterations=pre.work)
+        budget.spend(ik_iterations=pre.work, ik_solves=1)
         if not pre.success:
             reject(c.id, poses.pre, Rejection(Reason.NO_IK, "pre-pose"))
             continue
         qs = [pre.q]
         for target in (poses.contact, *poses.via, poses.after):
             solved = ik.solve(target, qs[-1], qpos)
-            budget.spend(ik_iterations=solved.work)
+            budget.spend(ik_iterations=solved.work, ik_solves=1)
             if not solved.success or _jump(qs[-1], solved.q) > MAX_JUMP:
                 break
             qs.append(solved.q)
@@ -132,7 +132,7 @@ def plan_arm_to_pose(ctx: PlanningContext, world: WorldState, member: Member, bu
         partner = collision_partner(ctx.scene, arm, ctx.qpos(world), start, held, PLANNING_MARGIN) or "something"
         return ArmPlanResult(None, None, time.perf_counter() - t0, Rejection(Reason.IN_COLLISION, f"at the start: {partner}"))
     result = ctx.planner[arm].plan(checker.valid, start, member.q_pre, max_checks=budget.left, timeout=budget.wall_left)
-    budget.spend(checks=result.checks)
+    budget.spend(checks=result.checks, rrt_queries=1)
     if not result.solved:
         reason = Reason.BUDGET if budget.exhausted else Reason.WALL_GUARD if budget.guard_fired else Reason.NO_PATH
         return ArmPlanResult(None, None, time.perf_counter() - t0, Rejection(reason))

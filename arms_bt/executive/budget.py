@@ -31,6 +31,8 @@ class Budget:
     guard: float  # [s] wall time allowed
     checks: int = 0
     ik_iterations: int = 0
+    ik_solves: int = 0  # counted for figures, not spent
+    rrt_queries: int = 0
     started: float = field(default_factory=time.perf_counter)
 
     @classmethod
@@ -58,9 +60,16 @@ class Budget:
     def guard_fired(self) -> bool:
         return self.wall_left <= 0.0
 
-    def spend(self, checks: int = 0, ik_iterations: int = 0) -> None:
+    def spend(self, checks: int = 0, ik_iterations: int = 0, ik_solves: int = 0, rrt_queries: int = 0) -> None:
         self.checks += checks
         self.ik_iterations += ik_iterations
+        self.ik_solves += ik_solves
+        self.rrt_queries += rrt_queries
+
+    def tally(self) -> dict[str, int]:
+        """What this budget paid for: validity checks, IK iterations and solves, RRT queries."""
+        return {"checks": self.checks, "ik_iterations": self.ik_iterations, "ik_solves": self.ik_solves,
+                "rrt_queries": self.rrt_queries}
 
     def describe(self) -> str:
         return f"{self.spent} of {self.units} work units: {self.checks} checks, {self.ik_iterations} IK iterations"

@@ -114,4 +114,4 @@ class Plan:
     failures: list[Failure] = field(default_factory=list)  # per node that failed last, in search order
     tried: dict[str, list[Tried]] = field(default_factory=dict)  # per beh node, every candidate looked at
     final: WorldState | None = None
-    work: int = 0  # checks and IK iterations of the whole search
+    work: dict[str, int] = field(default_factory=dict)  # checks, IK iterations and solves, RRT queries of the whole search

@@ -49,7 +49,7 @@ class Verifier:
         self.tried: dict[str, list[Tried]] = {}
         self.route_failures: dict[tuple[str, str], Failure | None] = {}  # (choose, route) whose search was exhausted
         self.choose_worlds: dict[str, WorldState] = {}  # the world each choose was last entered with
-        self.work = 0
+        self.work: Counter[str] = Counter()  # checks, IK iterations and solves, RRT queries of the whole search
 
     def verify(self, root: py_trees.behaviour.Behaviour, world: WorldState, all_routes: bool = False) -> Plan:
         plan = Plan()
@@ -66,7 +66,7 @@ class Verifier:
         plan.route_outcomes = self._route_outcomes(root, plan.routes)
         if all_routes:
             plan.route_outcomes = self._all_routes(root, plan)
-        plan.work = self.work
+        plan.work = dict(self.work)
         return plan
 
     def solve(self, node: py_trees.behaviour.Behaviour, world: WorldState) -> Iterator[Solution]:
@@ -123,7 +123,8 @@ class Verifier:
         opts = beh.options
         budget = Budget.for_timeout(opts.timeout)
         tried = self.tried.setdefault(beh.node_id, [])
-        yielded = accounted = 0
+        yielded = 0
+        accounted: Counter[str] = Counter()
         try:
             behaviour = implementation(beh.behaviour)
             for arm in self.arms_for(beh, world):
@@ -145,7 +146,8 @@ class Verifier:
                     run_to_end(move_arm_using_plan(model, arm, planned.waypoints, planned.trajectory))
                     run_to_end(move_for_behavior(model, behaviour, member, beh.objects))
                     yielded += 1
-                    self.work, accounted = self.work + budget.spent - accounted, budget.spent
+                    self.work.update(Counter(budget.tally()) - accounted)
+                    accounted = Counter(budget.tally())
                     yield BehStep(beh.node_id, beh.behaviour, beh.objects, member, planned.waypoints,
                                   planned.trajectory, time.perf_counter() - t0, world, model.world, budget.spent)
                     counts[Rejection(Reason.LATER_MEMBER_FAILED)] += 1  # resumed: what followed from it failed
@@ -155,7 +157,7 @@ class Verifier:
         except Unsupported as exc:
             self._fail(Failure(beh.node_id, Reason.UNSUPPORTED, str(exc), counts))
             return
-        self.work += budget.spent - accounted
+        self.work.update(Counter(budget.tally()) - accounted)
         self._fail(_node_failure(beh.node_id, counts, budget, yielded))
 
     def _fail(self, failure: Failure) -> None:
@@ -197,7 +199,7 @@ class Verifier:
             child = next(c for c in choose.children if unwrap(c).name == outcome.route)
             probe = Verifier(self.ctx)
             found = next(probe.solve(child, self.choose_worlds[outcome.choose]), None)
-            self.work += probe.work
+            self.work.update(probe.work)
             out.append(RouteOutcome(outcome.choose, outcome.route, "feasible") if found is not None
                        else RouteOutcome(outcome.choose, outcome.route, "failed", probe.blame(0)))
         return out

@@ -69,7 +69,8 @@ class BehaviourSpec:
 
 NODE_OPTIONS: tuple[OptionSpec, ...] = (
     OptionSpec("max_candidates", "int", "cap on the size of a manipulation set", minimum=1),
-    OptionSpec("timeout", "duration", "planning budget of one node (wall-clock guard), at least 1 ms", minimum=1e-3),
+    OptionSpec("timeout", "duration", "planning budget of one node, spent as work (20,000 checks or IK iterations per second)",
+               minimum=1e-3),
     OptionSpec("retry", "int", "re-attempts at execution time after an unforeseen failure", minimum=0),
     OptionSpec("tolerance", "length", "drift of W_est from W_model allowed before re-planning", minimum=0.0),
 )

@@ -22,7 +22,7 @@ class Report:
     noise: float
     status: str = "failure"  # success, failure or interrupted
     timings: dict[str, float] = field(default_factory=dict)  # [s] verify, execute
-    work: dict[str, int] = field(default_factory=dict)  # checks and IK iterations of verification and re-plans
+    work: dict[str, int] = field(default_factory=dict)  # verification's checks, IK iterations and solves, RRT queries
     behaviours: list[dict[str, Any]] = field(default_factory=list)
     routes: dict[str, str] = field(default_factory=dict)
     route_outcomes: list[dict[str, Any]] = field(default_factory=list)
@@ -45,7 +45,7 @@ class Report:
         self.routes = dict(plan.routes)
         self.route_outcomes = [o.as_dict() for o in plan.route_outcomes]
         self.route_failures = [f.as_dict() for f in plan.failures]
-        self.work["verify"] = plan.work
+        self.work = {k: plan.work.get(k, 0) for k in ("checks", "ik_iterations", "ik_solves", "rrt_queries")}
 
     def set_failure(self, failure: Failure) -> None:
         self.failure = failure.as_dict()
