@@ -19,7 +19,7 @@ from arms_bt.dsl.options import check_value, node_option
 from arms_bt.dsl.parser import parse_source
 from arms_bt.errors import InputError
 from arms_bt.manipulation import behaviours
-from arms_bt.manipulation.behaviours import NODE_OPTIONS, BehaviourSpec, OptionSpec
+from arms_bt.manipulation.behaviours import NODE_OPTIONS, ROLES, BehaviourSpec, OptionSpec
 from arms_bt.scene.declaration import SceneDeclaration, find_scene, load_declaration, search_dirs
 
 __all__ = ["CheckResult", "check_bytes", "check_file", "check_program", "check_source", "decode_source"]
@@ -174,6 +174,38 @@ class _Checker:
         self.report("E011", name.span, f"unknown object `{name.text}`{hint_extra}; scene `{scene.name}` has "
                     f"{_listing(scene.objects)}", hint)
 
+    def _role(self, name: a.Name, role: str, user: str, through: str = "") -> None:
+        """E018 when the scene's object ``name`` cannot play ``role`` (parameters are checked at their calls)."""
+        scene = self.scene
+        if scene is None or name.text not in scene.objects or not scene.roles:
+            return
+        has = scene.roles.get(name.text, frozenset())
+        if role in has:
+            return
+        players = sorted(o for o, r in scene.roles.items() if role in r)
+        what = f"{', '.join(sorted(has))}" if has else "no role"
+        self.report("E018", name.span, f"`{name.text}` cannot be the {role} of {user}{through}: scene `{scene.name}` "
+                    f"gives it {what}", f"objects that are a {role} ({ROLES[role]}): {_listing(players)}" if players
+                    else f"scene `{scene.name}` has no object that is a {role}")
+
+    def _param_roles(self, define: a.Define, seen: frozenset[str] = frozenset()) -> dict[str, list[tuple[str, str]]]:
+        """For each parameter of ``define``: the (role, behaviour) of every beh, here or in defines it calls, it reaches."""
+        params = [p.text for p in define.params]
+        out: dict[str, list[tuple[str, str]]] = {p: [] for p in params}
+        for stmt, _ in a.walk(define):
+            if isinstance(stmt, a.Beh):
+                spec = behaviours.REGISTRY.get(stmt.behaviour.text)
+                for obj, role in zip(stmt.objects, spec.roles if spec else (), strict=False):
+                    if obj.text in out:
+                        out[obj.text].append((role, stmt.behaviour.text))
+            elif isinstance(stmt, a.Call) and stmt.name.text in self.defines and stmt.name.text not in seen:
+                inner = self.defines[stmt.name.text]
+                inner_roles = self._param_roles(inner, seen | {define.name.text})
+                for arg, formal in zip(stmt.args, inner.params, strict=False):
+                    if arg.text in out:
+                        out[arg.text] += inner_roles.get(formal.text, [])
+        return out
+
     def _arm(self, name: a.Name, params: set[str], spec: BehaviourSpec | None = None, what: str = "") -> None:
         scene = self.scene
         if scene is None or not name.text or name.text in params:
@@ -212,6 +244,9 @@ class _Checker:
                             f"({roles}), got {count}")
         for obj in beh.objects:
             self._object(obj, params)
+        if spec is not None:
+            for obj, role in zip(beh.objects, spec.roles, strict=False):
+                self._role(obj, role, f"`{name}`")
         if beh.arm is not None:
             self._arm(beh.arm, params, spec)
         self._options(beh.options, spec, params, f"`beh {name}`" if name else "`beh`")
@@ -250,6 +285,11 @@ class _Checker:
         if len(call.args) != len(wanted) and not self.touched(call.span):
             self.report("E021", call.span, f"`{name}` takes {len(wanted)} argument{'s' if len(wanted) != 1 else ''}"
                         f" ({', '.join(wanted)}), got {len(call.args)}")
+        if id(call) not in self.info.recursive:
+            uses = self._param_roles(define)
+            for arg, param in zip(call.args, define.params, strict=False):
+                for needed, used_by in dict.fromkeys(uses.get(param.text, [])):
+                    self._role(arg, needed, f"`{used_by}`", f" (argument `{param.text}` of `{name}`)")
         roles = self.info.roles.get(name, {})
         for arg, param in zip(call.args, define.params, strict=False):
             role = roles.get(param.text)
