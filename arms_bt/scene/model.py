@@ -4,7 +4,9 @@ Conventions a robot model follows (models/robot/wam_arm.xml attached with a
 prefix per arm): joints ``ARM/j1`` .. ``ARM/j7``, fingers ``ARM/finger_a`` and
 ``ARM/finger_b``, position actuators with the joints' names and ``ARM/grip``,
 the tool-centre site ``ARM/grasp`` (z: approach, y: closing direction) and
-the finger pads ``ARM/pad_a``, ``ARM/pad_b``.
+the finger pads ``ARM/pad_a``, ``ARM/pad_b``. The trigger finger is the
+slide joint ``ARM/trigger`` (along the site's +z, 0 = retracted) with the
+position actuator ``ARM/trigger`` and the pad geom ``ARM/trigger_pad``.
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ from arms_bt.scene.declaration import SceneDeclaration, load_declaration
 ARM_DOF = 7
 GRIP_OPEN = 0.05  # [m] finger travel when open
 GRIP_CLOSED = 0.0
+TRIGGER_RETRACTED = 0.0  # [m] trigger finger travel: 0 is in the palm, clear of any grasped object
+TRIGGER_EXTENDED = 0.045  # [m] its full travel along the approach direction
 
 
 @dataclass(frozen=True)
@@ -32,11 +36,15 @@ class ArmInfo:
     ctrl_adr: NDArray[np.int64]  # shape (7,)
     grip_ctrl: int
     finger_qpos_adr: NDArray[np.int64]  # shape (2,)
+    trigger_qpos_adr: int  # the trigger finger's slide joint
+    trigger_dof_adr: int
+    trigger_ctrl: int  # its position actuator
+    trigger_pad: int  # its pad geom
     lower: NDArray[np.float64]  # joint limits [rad], shape (7,)
     upper: NDArray[np.float64]
     site_id: int
     pad_geoms: frozenset[int]
-    hand_geoms: frozenset[int]  # palm and pads
+    hand_geoms: frozenset[int]  # palm, pads and trigger pad
     geoms: frozenset[int]  # every geom of the arm
     bodies: frozenset[int]
 
@@ -83,13 +91,14 @@ class SceneModel:
         J = mujoco.mjtObj.mjOBJ_JOINT
         joints = [self._id(J, f"{arm}/j{i}") for i in range(1, ARM_DOF + 1)]
         fingers = [self._id(J, f"{arm}/finger_a"), self._id(J, f"{arm}/finger_b")]
+        trigger = self._id(J, f"{arm}/trigger")
         A = mujoco.mjtObj.mjOBJ_ACTUATOR
+        G = mujoco.mjtObj.mjOBJ_GEOM
         base = self._id(mujoco.mjtObj.mjOBJ_BODY, f"{arm}/link1")
         bodies = frozenset(b for b in range(m.nbody) if _is_descendant(m, b, base))
         geoms = frozenset(g for g in range(m.ngeom) if int(m.geom_bodyid[g]) in bodies)
         hand = self._id(mujoco.mjtObj.mjOBJ_BODY, f"{arm}/link7")
         hand_bodies = {b for b in bodies if _is_descendant(m, b, hand)}
-        G = mujoco.mjtObj.mjOBJ_GEOM
         return ArmInfo(
             name=arm,
             qpos_adr=np.array([m.jnt_qposadr[j] for j in joints]),
@@ -97,6 +106,10 @@ class SceneModel:
             ctrl_adr=np.array([self._id(A, f"{arm}/j{i}") for i in range(1, ARM_DOF + 1)]),
             grip_ctrl=self._id(A, f"{arm}/grip"),
             finger_qpos_adr=np.array([m.jnt_qposadr[j] for j in fingers]),
+            trigger_qpos_adr=int(m.jnt_qposadr[trigger]),
+            trigger_dof_adr=int(m.jnt_dofadr[trigger]),
+            trigger_ctrl=self._id(A, f"{arm}/trigger"),
+            trigger_pad=self._id(G, f"{arm}/trigger_pad"),
             lower=m.jnt_range[joints, 0].copy(),
             upper=m.jnt_range[joints, 1].copy(),
             site_id=self._id(mujoco.mjtObj.mjOBJ_SITE, f"{arm}/grasp"),

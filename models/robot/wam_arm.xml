@@ -52,6 +52,14 @@
                       <joint name="finger_b" class="arm" type="slide" axis="0 -1 0" range="0 0.05" damping="5" armature="0.01"/>
                       <geom name="pad_b" class="pad" size="0.012 0.006 0.04" pos="0 -0.006 0.04"/>
                     </body>
+                    <!-- The trigger finger (the Barrett hand's third finger, reduced to a plunger): slides
+                         out of the palm centre along the approach direction (the grasp site's +z) between
+                         the two pads, driven on its own. Retracted (q = 0) its pad face is 6 mm above the
+                         palm top, 54 mm short of the grasp site; fully out (q = 0.045) it is 9 mm short. -->
+                    <body name="trigger" pos="0 0 0.105" gravcomp="1">
+                      <joint name="trigger" class="arm" type="slide" axis="0 0 1" range="0 0.045" damping="3" armature="0.01"/>
+                      <geom name="trigger_pad" class="pad" size="0.008 0.008 0.003" pos="0 0 0.003"/>
+                    </body>
                   </body>
                 </body>
               </body>
@@ -65,6 +73,9 @@
   <contact>
     <!-- the two fingers of one hand are neighbours: they may touch when closed empty -->
     <exclude body1="finger_a" body2="finger_b"/>
+    <!-- the trigger finger runs between the closed pads -->
+    <exclude body1="trigger" body2="finger_a"/>
+    <exclude body1="trigger" body2="finger_b"/>
   </contact>
 
   <equality>
@@ -80,5 +91,7 @@
     <position name="j6" class="wrist" joint="j6" ctrlrange="-1.6 1.6"/>
     <position name="j7" class="wrist" joint="j7" ctrlrange="-3.0 3.0"/>
     <position name="grip" joint="finger_a" kp="400" kv="10" ctrlrange="0 0.05" forcelimited="true" forcerange="-40 40"/>
+    <!-- pushes with at most 10 N: 2.5x the trigger spring at full travel (impact_nut.xml) -->
+    <position name="trigger" joint="trigger" kp="400" kv="10" ctrlrange="0 0.045" forcelimited="true" forcerange="-10 10"/>
   </actuator>
 </mujoco>
