@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import time
 from collections.abc import Callable
 
@@ -9,6 +10,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from arms_bt.execution.mechanisms import Mechanisms
 from arms_bt.scene.model import GRIP_OPEN, SceneModel
 from arms_bt.world.pose import Mat4, rot_z
 
@@ -20,7 +22,9 @@ class Simulation:
 
     def __init__(self, scene: SceneModel, seed: int) -> None:
         self.scene = scene
-        self.model = scene.model
+        self.mechanisms = Mechanisms(scene.model)
+        # A scene with mechanisms gets a private MjModel: engaging a socket writes an equality's offset.
+        self.model = copy.copy(scene.model) if self.mechanisms else scene.model
         self.data = mujoco.MjData(self.model)
         self.seed = seed
         self.steps = 0
@@ -57,7 +61,12 @@ class Simulation:
         self._pace = (self.time, time.perf_counter())
 
     def step(self, n: int = 1) -> None:
-        mujoco.mj_step(self.model, self.data, nstep=n)
+        if self.mechanisms:
+            for _ in range(n):
+                self.mechanisms.step(self.model, self.data)
+                mujoco.mj_step(self.model, self.data)
+        else:
+            mujoco.mj_step(self.model, self.data, nstep=n)
         self.steps += n
         for observe in self.observers:
             observe(self.data)

@@ -1,0 +1,172 @@
+<!-- impact_nut: the ARM-S tool-use scene. The two-armed robot, a table, a tray, an impact driver
+     `impact` lying on the table, a fixture holding a horizontal bolt with a nut threaded on it, and a
+     catch tray under the bolt's tip where the freed nut comes to rest.
+
+     All of it is physics; the tool's mechanism (arms_bt/execution/mechanisms.py) only sets the socket
+     motor from the trigger's position and switches the two equalities named below.
+
+     Physical parameters (SI units; margins are ratios of capacity to demand):
+       driver mass            0.80 kg (barrel 0.35, nose 0.05, handle 0.10, battery 0.25, trigger 0.01, socket 0.04)
+       trigger                slide 0..8 mm into the handle's back, spring 250 N/m with springref -8 mm:
+                              preload 2.0 N, 4.0 N at full travel; the motor runs past 6 mm (3.5 N), stops below 5 mm
+       trigger finger (hand)  10 N force limit: 2.5x the spring at full travel
+       socket                 velocity servo, 18 rad/s (2.9 rev/s), torque limit 0.30 Nm
+       socket float           slide 0..12 mm into the nose, spring 150 N/m, preload 0.9 N (2.7 N at 12 mm)
+       nut                    M16-like hex ring, 24 mm across flats, 13 mm thick, 0.03 kg;
+                              turn frictionloss 0.08 Nm: the socket's 0.30 Nm is 3.75x; no torque, no turn
+       thread                 pitch 2 mm (rise = turn * 0.002 / 2pi), 18 mm of thread ahead of the nut:
+                              the nut is off the bolt after 9 turns (about 3.3 s of trigger)
+       grip                   40 N finger force limit (wam_arm.xml); measured hold in tests/test_impact_scene.py
+
+     Bolt axis: world -x (pointing at the robot), tip at (0.75, -0.32, 0.90); within the right arm's reach. -->
+<mujoco model="impact_nut">
+  <compiler angle="radian" meshdir="." />
+  <option timestep="0.002" cone="elliptic" impratio="10" integrator="implicitfast"/>
+  <include file="../robot/robot.xml"/>
+  <custom>
+    <text name="arms_bt:arms" data="left right"/>
+    <text name="arms_bt:objects" data="table tray impact fixture bolt nut catch"/>
+    <text name="arms_bt:movable" data="impact nut"/>
+    <text name="arms_bt:role:table" data="surface"/>
+    <text name="arms_bt:role:tray" data="surface"/>
+    <text name="arms_bt:role:catch" data="surface"/>
+    <text name="arms_bt:role:impact" data="tool"/>
+    <text name="arms_bt:role:fixture" data="fixture"/>
+    <text name="arms_bt:role:bolt" data="fixture"/>
+    <text name="arms_bt:role:nut" data="nut"/>
+    <!-- joint values [rad] both arms start from -->
+    <numeric name="arms_bt:home" data="0 0.6 0 1.9 0 0.6 0"/>
+    <!-- x, y [m], yaw [rad] of the driver on the table -->
+    <numeric name="arms_bt:seed_range:impact" data="0.36 0.46 -0.12 0.06 -0.5 0.5"/>
+    <!-- resting poses of the driver on the table: body orientation (w x y z) and height [m] of its frame
+         (the barrel axis above the handle) over the world; found by letting it settle (tools/gen_manipulation_sets.py) -->
+    <text name="arms_bt:pose_classes:impact" data="upright left_side right_side trigger_down"/>
+    <numeric name="arms_bt:pose_class:impact:upright" data="1 0 0 0 0.871"/>
+    <numeric name="arms_bt:pose_class:impact:left_side" data="0.707107 -0.707107 0 0 0.732"/>
+    <numeric name="arms_bt:pose_class:impact:right_side" data="0.707107 0.707107 0 0 0.732"/>
+    <numeric name="arms_bt:pose_class:impact:trigger_down" data="0.707107 0 -0.707107 0 0.790"/>
+    <!-- the tool's mechanism (arms_bt/execution/mechanisms.py) -->
+    <!-- trigger travel [m] past which the socket runs, travel below which it stops, socket speed [rad/s] -->
+    <numeric name="arms_bt:trigger:impact" data="0.006 0.005 18"/>
+    <!-- engagement of the socket on the nut: axis angle [rad], lateral offset [m], float compression [m]
+         to engage; the same three to stay engaged -->
+    <numeric name="arms_bt:engage:impact" data="0.087 0.003 0.001 0.122 0.004 0.0003"/>
+    <!-- rise [m] at which the nut leaves the thread -->
+    <numeric name="arms_bt:thread_length:nut" data="0.018"/>
+  </custom>
+
+  <default>
+    <default class="part">
+      <geom condim="4" friction="1.0 0.02 0.002" rgba="0.85 0.55 0.1 1"/>
+    </default>
+    <default class="steel">
+      <geom condim="4" friction="0.8 0.02 0.002" rgba="0.7 0.7 0.72 1"/>
+    </default>
+    <default class="visual">
+      <geom contype="0" conaffinity="0" group="2" mass="0"/>
+    </default>
+  </default>
+
+  <worldbody>
+    <light pos="0.4 0 2.5" dir="0 0 -1" directional="true"/>
+    <geom name="floor" type="plane" size="2 2 0.1" rgba="0.9 0.9 0.9 1"/>
+    <body name="table" pos="0.55 0 0.35">
+      <geom name="table" type="box" size="0.4 0.7 0.35" rgba="0.6 0.45 0.3 1" friction="0.8 0.02 0.002"/>
+      <site name="table_surface" pos="0 0 0.35" size="0.01"/>
+    </body>
+    <body name="tray" pos="0.58 0.36 0.705">
+      <geom name="tray_floor" type="box" size="0.11 0.11 0.005" rgba="0.3 0.5 0.3 1"/>
+      <geom name="tray_wall_px" type="box" size="0.005 0.11 0.02" pos="0.105 0 0.025" rgba="0.3 0.5 0.3 1"/>
+      <geom name="tray_wall_nx" type="box" size="0.005 0.11 0.02" pos="-0.105 0 0.025" rgba="0.3 0.5 0.3 1"/>
+      <geom name="tray_wall_py" type="box" size="0.11 0.005 0.02" pos="0 0.105 0.025" rgba="0.3 0.5 0.3 1"/>
+      <geom name="tray_wall_ny" type="box" size="0.11 0.005 0.02" pos="0 -0.105 0.025" rgba="0.3 0.5 0.3 1"/>
+      <site name="tray_surface" pos="0 0 0.005" size="0.01"/>
+    </body>
+
+    <!-- The fixture: a post on the table with a horizontal bolt pointing at the robot. -->
+    <body name="fixture" pos="0.83 -0.32 0.70">
+      <geom name="fixture_post" type="box" size="0.03 0.05 0.12" pos="0 0 0.12" rgba="0.3 0.3 0.35 1"/>
+      <body name="bolt" pos="-0.03 0 0.20">
+        <geom name="bolt" class="steel" type="cylinder" fromto="0 0 0 -0.05 0 0" size="0.007"/>
+        <!-- z: the bolt's axis, out of the fixture -->
+        <site name="bolt_tip" pos="-0.05 0 0" zaxis="-1 0 0" size="0.004" rgba="0 0 1 0.5"/>
+      </body>
+    </body>
+
+    <!-- The catch: a walled tray on the table under the bolt's tip; the freed nut falls into it. Its floor is
+         25 mm thick so that the falling nut (about 1.9 m/s, 4 mm a step) cannot pass through it. -->
+    <body name="catch" pos="0.715 -0.32 0.70">
+      <geom name="catch_floor" type="box" size="0.065 0.06 0.0125" pos="0 0 0.0125" rgba="0.35 0.35 0.6 1"/>
+      <geom name="catch_wall_px" type="box" size="0.004 0.06 0.01" pos="0.061 0 0.035" rgba="0.35 0.35 0.6 1"/>
+      <geom name="catch_wall_nx" type="box" size="0.004 0.06 0.01" pos="-0.061 0 0.035" rgba="0.35 0.35 0.6 1"/>
+      <geom name="catch_wall_py" type="box" size="0.065 0.004 0.01" pos="0 0.056 0.035" rgba="0.35 0.35 0.6 1"/>
+      <geom name="catch_wall_ny" type="box" size="0.065 0.004 0.01" pos="0 -0.056 0.035" rgba="0.35 0.35 0.6 1"/>
+      <site name="catch_surface" pos="0 0 0.025" size="0.01"/>
+    </body>
+
+    <!-- The nut. Its carrier is welded to the fixture (equality nut/hold) while the nut is on the thread;
+         the nut turns (nut/turn) and rises along the bolt axis (nut/rise) only together (equality nut/thread).
+         When the rise reaches the thread length the mechanism switches nut/hold off: the nut is free.
+         Frame z: the bolt axis out of the fixture; origin: the nut's centre. -->
+    <body name="nut/carrier" pos="0.7615 -0.32 0.90" zaxis="-1 0 0">
+      <freejoint name="nut/carrier"/>
+      <inertial pos="0 0 0" mass="0.005" diaginertia="1e-7 1e-7 1e-7"/>
+      <body name="nut">
+        <joint name="nut/rise" type="slide" axis="0 0 1" damping="0.5"/>
+        <joint name="nut/turn" type="hinge" axis="0 0 1" frictionloss="0.08" damping="0.005" armature="1e-3" solreffriction="0.004 1" solimpfriction="0.999 0.9999 0.001"/>
+        <!-- a hexagonal ring: six wall boxes, outer apothem 12 mm, inner 8.5 mm, around a 7 mm bolt -->
+        <geom name="nut_0" class="steel" type="box" size="0.00175 0.0069 0.0065" pos="0.01025 0 0" euler="0 0 0" mass="0.005"/>
+        <geom name="nut_1" class="steel" type="box" size="0.00175 0.0069 0.0065" pos="0.005125 0.008877 0" euler="0 0 1.047198" mass="0.005"/>
+        <geom name="nut_2" class="steel" type="box" size="0.00175 0.0069 0.0065" pos="-0.005125 0.008877 0" euler="0 0 2.094395" mass="0.005"/>
+        <geom name="nut_3" class="steel" type="box" size="0.00175 0.0069 0.0065" pos="-0.01025 0 0" euler="0 0 3.141593" mass="0.005"/>
+        <geom name="nut_4" class="steel" type="box" size="0.00175 0.0069 0.0065" pos="-0.005125 -0.008877 0" euler="0 0 4.188790" mass="0.005"/>
+        <geom name="nut_5" class="steel" type="box" size="0.00175 0.0069 0.0065" pos="0.005125 -0.008877 0" euler="0 0 5.235988" mass="0.005"/>
+        <!-- the outer face's centre, z out along the bolt axis: where the socket's seat goes -->
+        <site name="nut" pos="0 0 0.0065" size="0.004" rgba="1 1 0 0.5"/>
+      </body>
+    </body>
+
+    <!-- The impact driver, standing upright on its battery. Frame: origin on the barrel axis above the
+         handle, x: the barrel towards the socket, z: up (the handle hangs along -z). -->
+    <body name="impact" pos="0.42 -0.02 0.871">
+      <freejoint name="impact"/>
+      <geom name="impact/barrel" class="part" type="cylinder" fromto="-0.09 0 0 0.08 0 0" size="0.028" mass="0.35"/>
+      <geom name="impact/nose" class="part" type="cylinder" fromto="0.08 0 0 0.10 0 0" size="0.018" mass="0.05" rgba="0.2 0.2 0.2 1"/>
+      <geom name="impact/handle" class="part" type="box" size="0.016 0.016 0.055" pos="-0.04 0 -0.08" mass="0.10" rgba="0.2 0.2 0.2 1"/>
+      <geom name="impact/battery" class="part" type="box" size="0.05 0.032 0.018" pos="-0.03 0 -0.153" mass="0.25" rgba="0.15 0.15 0.15 1"/>
+      <!-- the tool-use grasp centre: the handle's middle, x: into the handle from its back (where the
+           hand's approach goes), y: across the handle (the closing direction) -->
+      <site name="impact/handle" pos="-0.04 0 -0.08" xyaxes="0 0 1 0 1 0" size="0.005" rgba="0 1 0 0.4"/>
+      <!-- The trigger: a spring-loaded plunger on the handle's back, pressed along +x into the handle -->
+      <body name="impact/trigger" pos="-0.056 0 -0.08">
+        <joint name="impact/trigger" type="slide" axis="1 0 0" range="0 0.008" stiffness="250" springref="-0.008"
+               damping="0.5" armature="0.001" solreflimit="0.004 1"/>
+        <geom name="impact/trigger" class="part" type="box" size="0.006 0.008 0.012" pos="-0.006 0 0" mass="0.01" rgba="0.9 0.1 0.1 1"/>
+        <site name="impact/trigger" pos="-0.012 0 0" zaxis="1 0 0" size="0.004" rgba="1 0 0 0.5"/>
+      </body>
+      <!-- The socket: floats 0..12 mm into the nose on a spring, spins about the barrel axis -->
+      <body name="impact/socket" pos="0.10 0 0">
+        <joint name="impact/socket_slide" type="slide" axis="-1 0 0" range="0 0.012" stiffness="150" springref="-0.006"
+               damping="2" armature="0.001" solreflimit="0.004 1"/>
+        <joint name="impact/socket" type="hinge" axis="-1 0 0" damping="0.002" armature="0.002"/>
+        <geom name="impact/socket" class="steel" type="cylinder" fromto="0 0 0 0.04 0 0" size="0.02" mass="0.04"/>
+        <geom name="impact/socket_mark" class="visual" type="box" size="0.018 0.003 0.021" pos="0.02 0 0" rgba="0.9 0.1 0.1 1"/>
+        <!-- the seat: the socket's end face, z out of the tool along the barrel axis -->
+        <site name="impact/socket" pos="0.04 0 0" zaxis="1 0 0" size="0.004" rgba="1 0 1 0.5"/>
+      </body>
+    </body>
+  </worldbody>
+
+  <equality>
+    <weld name="nut/hold" body1="nut/carrier" body2="fixture" solref="0.004 1" solimp="0.99 0.999 0.0001"/>
+    <!-- rise [m] = turn [rad] * pitch / 2pi, pitch 2 mm -->
+    <joint name="nut/thread" joint1="nut/rise" joint2="nut/turn" polycoef="0 0.000318310 0 0 0" solref="0.004 1" solimp="0.99 0.999 0.0001"/>
+    <!-- the socket turns the nut: active only while the socket is engaged (the mechanism sets the offset) -->
+    <joint name="impact/drive" joint1="nut/turn" joint2="impact/socket" polycoef="0 1 0 0 0" active="false" solref="0.004 1" solimp="0.99 0.999 0.0001"/>
+  </equality>
+
+  <actuator>
+    <velocity name="impact/socket_motor" joint="impact/socket" kv="0.05" ctrlrange="0 18"
+              forcelimited="true" forcerange="-0.3 0.3"/>
+  </actuator>
+</mujoco>
