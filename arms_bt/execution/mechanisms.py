@@ -27,12 +27,16 @@ names their parts by convention:
 
 ``arms_bt:thread_length:NUT`` = ``length``
     A nut on a thread: hinge ``NUT/turn``, slide ``NUT/rise`` along the bolt
-    axis (coupled by a joint equality in the scene), and a weld ``NUT/hold``
-    of its carrier to the fixture. When the rise reaches ``length`` [m] the
-    nut is off the thread: ``NUT/hold`` is switched off for good.
+    axis (coupled by a joint equality in the scene), a weld ``NUT/hold`` of
+    its carrier to the fixture and an inactive joint equality ``NUT/lock`` on
+    ``NUT/turn`` alone. When the rise reaches ``length`` [m] the nut is off
+    the thread: ``NUT/hold`` is switched off and ``NUT/lock`` on (fixed at
+    the turn where the nut left, and the rise with it), for good: from then on the nut is one rigid
+    body on its carrier's free joint.
 
-Engaging writes the offset of ``TOOL/drive`` into ``model.eq_data``; the
-Simulation therefore steps a private copy of the scene's MjModel.
+Engaging writes the offset of ``TOOL/drive`` and releasing that of
+``NUT/lock`` into ``model.eq_data``; the Simulation therefore steps a
+private copy of the scene's MjModel.
 """
 
 from __future__ import annotations
@@ -99,6 +103,7 @@ class Thread:
     rise_qpos: int
     turn_joint: int
     hold_eq: int
+    lock_eq: int
     length: float
     body: int
     geoms: frozenset[int]
@@ -107,8 +112,11 @@ class Thread:
     def step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         if not self.released and data.qpos[self.rise_qpos] >= self.length:
             self.released = True
+            t = self.turn_qpos
+            model.eq_data[self.lock_eq, 0] = data.qpos[t] - model.qpos0[t]
         if self.released:
             data.eq_active[self.hold_eq] = 0
+            data.eq_active[self.lock_eq] = 1
 
     def on_thread(self, data: mujoco.MjData) -> bool:
         return not self.released and bool(data.eq_active[self.hold_eq])
@@ -187,7 +195,8 @@ class Mechanisms:
             body = int(model.jnt_bodyid[turn])
             geoms = frozenset(g for g in range(model.ngeom) if int(model.geom_bodyid[g]) == body)
             self.threads[nut] = Thread(nut, int(model.jnt_qposadr[turn]), int(model.jnt_qposadr[rise]), turn,
-                                       _id(model, E, f"{nut}/hold", what), length, body, geoms)
+                                       _id(model, E, f"{nut}/hold", what), _id(model, E, f"{nut}/lock", what),
+                                       length, body, geoms)
         by_turn = {t.turn_joint: t for t in self.threads.values()}
         self.drives: dict[str, SocketDrive] = {}
         for tool, v in _numerics(model, "engage").items():

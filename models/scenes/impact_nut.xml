@@ -11,7 +11,9 @@
                               preload 2.0 N, 4.0 N at full travel; the motor runs past 6 mm (3.5 N), stops below 5 mm
        trigger finger (hand)  10 N force limit: 2.5x the spring at full travel
        socket                 velocity servo, 18 rad/s (2.9 rev/s), torque limit 0.30 Nm
-       socket float           slide 0..12 mm into the nose, spring 150 N/m, preload 0.9 N (2.7 N at 12 mm)
+       socket float           slide 0..30 mm into the nose, damper 100 N s/m, return spring 20 N/m, preload 0.04 N:
+                              pressed on the nut it takes the nut's 18 mm rise (the hand may hold still) and
+                              hardly pushes the freed nut back
        nut                    M16-like hex ring, 24 mm across flats, 13 mm thick, 0.03 kg;
                               turn frictionloss 0.08 Nm: the socket's 0.30 Nm is 3.75x; no torque, no turn
        thread                 pitch 2 mm (rise = turn * 0.002 / 2pi), 18 mm of thread ahead of the nut:
@@ -87,7 +89,8 @@
     <body name="fixture" pos="0.83 -0.32 0.70">
       <geom name="fixture_post" type="box" size="0.03 0.05 0.12" pos="0 0 0.12" rgba="0.3 0.3 0.35 1"/>
       <body name="bolt" pos="-0.03 0 0.20">
-        <geom name="bolt" class="steel" type="cylinder" fromto="0 0 0 -0.05 0 0" size="0.007"/>
+        <!-- priority: its low friction (a freed nut slides off its end) wins over the nut's -->
+        <geom name="bolt" class="steel" type="cylinder" fromto="0 0 0 -0.05 0 0" size="0.007" priority="1" friction="0.1 0.005 0.0001"/>
         <!-- z: the bolt's axis, out of the fixture -->
         <site name="bolt_tip" pos="-0.05 0 0" zaxis="-1 0 0" size="0.004" rgba="0 0 1 0.5"/>
       </body>
@@ -144,12 +147,22 @@
         <geom name="impact/trigger" class="part" type="box" size="0.006 0.008 0.012" pos="-0.006 0 0" mass="0.01" rgba="0.9 0.1 0.1 1"/>
         <site name="impact/trigger" pos="-0.012 0 0" zaxis="1 0 0" size="0.004" rgba="1 0 0 0.5"/>
       </body>
-      <!-- The socket: floats 0..12 mm into the nose on a spring, spins about the barrel axis -->
+      <!-- The socket: floats 0..30 mm into the nose on a damper (100 N s/m) with a weak return spring
+           (20 N/m, preload 0.04 N), so that it takes the nut's whole rise without pushing back; spins about
+           the barrel axis -->
       <body name="impact/socket" pos="0.10 0 0">
-        <joint name="impact/socket_slide" type="slide" axis="-1 0 0" range="0 0.012" stiffness="150" springref="-0.006"
-               damping="2" armature="0.001" solreflimit="0.004 1"/>
+        <joint name="impact/socket_slide" type="slide" axis="-1 0 0" range="0 0.03" stiffness="20" springref="-0.002"
+               damping="100" armature="0.001" solreflimit="0.004 1"/>
         <joint name="impact/socket" type="hinge" axis="-1 0 0" damping="0.002" armature="0.002"/>
-        <geom name="impact/socket" class="steel" type="cylinder" fromto="0 0 0 0.04 0 0" size="0.02" mass="0.04"/>
+        <!-- a cup: a solid back and a hexagonal ring (inner apothem 9.5 mm, outer 18.5 mm, 15 mm deep) whose
+             bore takes the bolt's end; the ring's end face is the seat that presses on the nut -->
+        <geom name="impact/socket" class="steel" type="cylinder" fromto="0 0 0 0.025 0 0" size="0.02" mass="0.028"/>
+        <geom name="impact/socket_0" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 0.014000 0.000000" euler="0.000000 0 0" mass="0.002"/>
+        <geom name="impact/socket_1" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 0.007000 0.012124" euler="1.047198 0 0" mass="0.002"/>
+        <geom name="impact/socket_2" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 -0.007000 0.012124" euler="2.094395 0 0" mass="0.002"/>
+        <geom name="impact/socket_3" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 -0.014000 0.000000" euler="3.141593 0 0" mass="0.002"/>
+        <geom name="impact/socket_4" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 -0.007000 -0.012124" euler="4.188790 0 0" mass="0.002"/>
+        <geom name="impact/socket_5" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 0.007000 -0.012124" euler="5.235988 0 0" mass="0.002"/>
         <geom name="impact/socket_mark" class="visual" type="box" size="0.018 0.003 0.021" pos="0.02 0 0" rgba="0.9 0.1 0.1 1"/>
         <!-- the seat: the socket's end face, z out of the tool along the barrel axis -->
         <site name="impact/socket" pos="0.04 0 0" zaxis="1 0 0" size="0.004" rgba="1 0 1 0.5"/>
@@ -158,9 +171,12 @@
   </worldbody>
 
   <equality>
-    <weld name="nut/hold" body1="nut/carrier" body2="fixture" solref="0.004 1" solimp="0.99 0.999 0.0001"/>
+    <weld name="nut/hold" body1="nut/carrier" body2="fixture" solref="-50000 -300" solimp="0.99 0.999 0.0001"/>
     <!-- rise [m] = turn [rad] * pitch / 2pi, pitch 2 mm -->
     <joint name="nut/thread" joint1="nut/rise" joint2="nut/turn" polycoef="0 0.000318310 0 0 0" solref="0.004 1" solimp="0.99 0.999 0.0001"/>
+    <!-- off the thread the nut is one rigid body on its carrier's free joint: the mechanism fixes the
+         turn (and through the thread the rise) where the nut left the thread -->
+    <joint name="nut/lock" joint1="nut/turn" polycoef="0 0 0 0 0" active="false" solref="0.004 1" solimp="0.99 0.999 0.0001"/>
     <!-- the socket turns the nut: active only while the socket is engaged (the mechanism sets the offset) -->
     <joint name="impact/drive" joint1="nut/turn" joint2="impact/socket" polycoef="0 1 0 0 0" active="false" solref="0.004 1" solimp="0.99 0.999 0.0001"/>
   </equality>
