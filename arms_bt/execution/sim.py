@@ -44,16 +44,25 @@ class Simulation:
         return float(self.data.time)
 
     def _place_seeded(self, rng: np.random.Generator) -> None:
-        for name, r in self.scene.declaration.seed_ranges.items():
+        """Each seeded object: a resting-pose class drawn first (where declared), then x, y and yaw."""
+        self.pose_classes: dict[str, str] = {}  # object -> the resting-pose class this seed drew
+        decl = self.scene.declaration
+        for name, r in decl.seed_ranges.items():
             obj = self.scene.objects[name]
             if obj.qpos_adr is None:
                 continue
             a = obj.qpos_adr
+            classes = decl.pose_classes.get(name, ())
+            cls = classes[int(rng.integers(len(classes)))] if classes else None
             x, y = rng.uniform(*r.x), rng.uniform(*r.y)
             yaw = rng.uniform(*r.yaw)
             self.data.qpos[a : a + 2] = x, y
             q = np.empty(4)
             mujoco.mju_axisAngle2Quat(q, np.array([0.0, 0.0, 1.0]), yaw)
+            if cls is not None:
+                self.pose_classes[name] = cls.name
+                self.data.qpos[a + 2] = cls.z
+                mujoco.mju_mulQuat(q, q.copy(), np.array(cls.quat))
             self.data.qpos[a + 3 : a + 7] = q
 
     def realtime(self) -> None:

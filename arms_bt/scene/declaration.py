@@ -11,6 +11,27 @@ mention, fixed ones included), its movable objects and the ranges in which
       <numeric name="arms_bt:seed_range:block" data="xmin xmax ymin ymax yaw_min yaw_max"/>
     </custom>
 
+Each object may declare its roles, what a behaviour may do with it; a
+movable object has the role ``movable`` without saying so::
+
+      <text name="arms_bt:role:table" data="surface"/>
+      <text name="arms_bt:role:impact" data="tool"/>
+
+Roles are among ``surface`` (things are placed on it), ``movable`` (it can
+be grasped and carried), ``tool`` (it has a working end), ``nut`` (it turns
+off a bolt) and ``fixture`` (fixed, it holds something).
+
+A movable object may declare classes of resting poses that ``--seed`` draws
+from (one class uniformly at random, then x, y and yaw from its seed
+range)::
+
+      <text name="arms_bt:pose_classes:impact" data="upright left_side"/>
+      <numeric name="arms_bt:pose_class:impact:upright" data="qw qx qy qz z"/>
+
+where ``qw qx qy qz`` is the object's orientation (a unit quaternion, before
+the seeded yaw about the world's z) and ``z`` [m] the height of its frame in
+the world in that resting pose. Every listed class needs its numeric.
+
 The ``<custom>`` element may be in the scene file or in any file it
 ``<include>``s; includes are followed recursively with plain ElementTree
 parsing, so checking a task file never imports MuJoCo.
@@ -26,9 +47,10 @@ from types import MappingProxyType
 
 from arms_bt.errors import InputError
 
-__all__ = ["SceneDeclaration", "SeedRange", "find_scene", "load_declaration", "shipped_scenes_dir"]
+__all__ = ["ROLES", "PoseClass", "SceneDeclaration", "SeedRange", "find_scene", "load_declaration", "shipped_scenes_dir"]
 
 _PREFIX = "arms_bt:"
+ROLES = frozenset({"surface", "movable", "tool", "nut", "fixture"})
 
 
 @dataclass(frozen=True)
@@ -41,6 +63,15 @@ class SeedRange:
 
 
 @dataclass(frozen=True)
+class PoseClass:
+    """A class of resting poses of a movable object: its orientation (w, x, y, z) and frame height [m]."""
+
+    name: str
+    quat: tuple[float, float, float, float]
+    z: float
+
+
+@dataclass(frozen=True)
 class SceneDeclaration:
     """The names a scene offers to task files, and its seed ranges."""
 
@@ -50,6 +81,8 @@ class SceneDeclaration:
     objects: tuple[str, ...]
     movable: tuple[str, ...]
     seed_ranges: Mapping[str, SeedRange] = field(default_factory=lambda: MappingProxyType({}))
+    roles: Mapping[str, frozenset[str]] = field(default_factory=lambda: MappingProxyType({}))
+    pose_classes: Mapping[str, tuple[PoseClass, ...]] = field(default_factory=lambda: MappingProxyType({}))
 
 
 def _iter_custom(path: Path, root_dir: Path, seen: set[Path]) -> Iterator[tuple[Path, ET.Element]]:
@@ -101,6 +134,65 @@ def _seed_range(path: Path, obj: str, data: str) -> SeedRange:
     return SeedRange(x, y, yaw)
 
 
+def _roles(path: Path, objects: tuple[str, ...], movable: tuple[str, ...], texts: dict[str, str]) -> dict[str, frozenset[str]]:
+    roles = {name: frozenset({"movable"}) if name in movable else frozenset() for name in objects}
+    for key, data in texts.items():
+        if not key.startswith("role:"):
+            continue
+        obj = key[len("role:"):]
+        if obj not in roles:
+            raise InputError(f"scene file {path}: arms_bt:role:{obj} names no declared object")
+        named = _names(data)
+        unknown = [r for r in named if r not in ROLES]
+        if unknown or not named:
+            raise InputError(
+                f"scene file {path}: arms_bt:role:{obj} has "
+                + (f"unknown role {', '.join(map(repr, unknown))}" if unknown else "no role")
+                + f"; roles are {', '.join(sorted(ROLES))}"
+            )
+        roles[obj] = roles[obj] | frozenset(named)
+    return roles
+
+
+def _pose_classes(
+    path: Path, movable: tuple[str, ...], texts: dict[str, str], numerics: dict[str, str]
+) -> dict[str, tuple[PoseClass, ...]]:
+    out: dict[str, tuple[PoseClass, ...]] = {}
+    for key, data in texts.items():
+        if not key.startswith("pose_classes:"):
+            continue
+        obj = key[len("pose_classes:"):]
+        if obj not in movable:
+            raise InputError(f"scene file {path}: arms_bt:pose_classes:{obj} names no movable object")
+        names = _names(data)
+        if not names:
+            raise InputError(f"scene file {path}: arms_bt:pose_classes:{obj} lists no class")
+        classes = []
+        for name in names:
+            label = f"arms_bt:pose_class:{obj}:{name}"
+            raw = numerics.get(f"pose_class:{obj}:{name}")
+            if raw is None:
+                raise InputError(f'scene file {path}: class {name!r} of {obj} needs <numeric name="{label}" data="qw qx qy qz z"/>')
+            try:
+                values = [float(v) for v in raw.split()]
+            except ValueError:
+                values = []
+            if len(values) != 5:
+                raise InputError(f"scene file {path}: {label} must hold five numbers (qw qx qy qz z), got {raw!r}")
+            norm = sum(v * v for v in values[:4]) ** 0.5
+            if abs(norm - 1.0) > 1e-3:
+                raise InputError(f"scene file {path}: {label} has a quaternion of norm {norm:.4f}, not 1")
+            w, x, y, z = (v / norm for v in values[:4])
+            classes.append(PoseClass(name, (w, x, y, z), values[4]))
+        out[obj] = tuple(classes)
+    for key in numerics:
+        if key.startswith("pose_class:"):
+            obj, _, name = key[len("pose_class:"):].partition(":")
+            if name not in {c.name for c in out.get(obj, ())}:
+                raise InputError(f"scene file {path}: arms_bt:{key} is not listed in arms_bt:pose_classes:{obj}")
+    return out
+
+
 def load_declaration(path: Path) -> SceneDeclaration:
     """Read the ``arms_bt:`` declaration of the scene file at ``path``.
 
@@ -134,7 +226,12 @@ def load_declaration(path: Path) -> SceneDeclaration:
         if obj not in movable:
             raise InputError(f"scene file {path}: arms_bt:seed_range:{obj} names no movable object")
         ranges[obj] = _seed_range(path, obj, data)
-    return SceneDeclaration(path.stem, path, arms, objects, movable, MappingProxyType(ranges))
+    roles = _roles(path, objects, movable, texts)
+    classes = _pose_classes(path, movable, texts, numerics)
+    return SceneDeclaration(
+        path.stem, path, arms, objects, movable, MappingProxyType(ranges),
+        MappingProxyType(roles), MappingProxyType(classes),
+    )
 
 
 def shipped_scenes_dir() -> Path:

@@ -92,6 +92,6 @@
     <position name="j7" class="wrist" joint="j7" ctrlrange="-3.0 3.0"/>
     <position name="grip" joint="finger_a" kp="400" kv="10" ctrlrange="0 0.05" forcelimited="true" forcerange="-40 40"/>
     <!-- pushes with at most 10 N: 2.5x the trigger spring at full travel (impact_nut.xml) -->
-    <position name="trigger" joint="trigger" kp="400" kv="10" ctrlrange="0 0.045" forcelimited="true" forcerange="-10 10"/>
+    <position name="trigger" joint="trigger" kp="1000" kv="20" ctrlrange="0 0.045" forcelimited="true" forcerange="-10 10"/>
   </actuator>
 </mujoco>

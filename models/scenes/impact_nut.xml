@@ -41,12 +41,15 @@
     <!-- x, y [m], yaw [rad] of the driver on the table -->
     <numeric name="arms_bt:seed_range:impact" data="0.36 0.46 -0.12 0.06 -0.5 0.5"/>
     <!-- resting poses of the driver on the table: body orientation (w x y z) and height [m] of its frame
-         (the barrel axis above the handle) over the world; found by letting it settle (tools/gen_manipulation_sets.py) -->
+         (the barrel axis above the handle) in the world, found by letting it settle from the nominal pose.
+         upright: on its battery; left_side / right_side: on the battery's and barrel's side (tilted 1.7 deg);
+         trigger_down: on the back of the barrel and battery, the trigger 2 cm over the table (tilted 4 deg).
+         Only upright leaves the handle's back (the trigger) open to the hand's approach. -->
     <text name="arms_bt:pose_classes:impact" data="upright left_side right_side trigger_down"/>
-    <numeric name="arms_bt:pose_class:impact:upright" data="1 0 0 0 0.871"/>
-    <numeric name="arms_bt:pose_class:impact:left_side" data="0.707107 -0.707107 0 0 0.732"/>
-    <numeric name="arms_bt:pose_class:impact:right_side" data="0.707107 0.707107 0 0 0.732"/>
-    <numeric name="arms_bt:pose_class:impact:trigger_down" data="0.707107 0 -0.707107 0 0.790"/>
+    <numeric name="arms_bt:pose_class:impact:upright" data="1 0 0.00052 0 0.8709"/>
+    <numeric name="arms_bt:pose_class:impact:left_side" data="0.69653 -0.71753 0 0 0.7279"/>
+    <numeric name="arms_bt:pose_class:impact:right_side" data="0.69653 0.71753 0 0 0.7279"/>
+    <numeric name="arms_bt:pose_class:impact:trigger_down" data="0.73101 0 -0.68237 0 0.7915"/>
     <!-- the tool's mechanism (arms_bt/execution/mechanisms.py) -->
     <!-- trigger travel [m] past which the socket runs, travel below which it stops, socket speed [rad/s] -->
     <numeric name="arms_bt:trigger:impact" data="0.006 0.005 18"/>
@@ -139,7 +142,7 @@
       <geom name="impact/battery" class="part" type="box" size="0.05 0.032 0.018" pos="-0.03 0 -0.153" mass="0.25" rgba="0.15 0.15 0.15 1"/>
       <!-- the tool-use grasp centre: the handle's middle, x: into the handle from its back (where the
            hand's approach goes), y: across the handle (the closing direction) -->
-      <site name="impact/handle" pos="-0.04 0 -0.08" xyaxes="0 0 1 0 1 0" size="0.005" rgba="0 1 0 0.4"/>
+      <site name="impact/handle" pos="-0.04 0 -0.08" xyaxes="0 0 -1 0 1 0" size="0.005" rgba="0 1 0 0.4"/>
       <!-- The trigger: a spring-loaded plunger on the handle's back, pressed along +x into the handle -->
       <body name="impact/trigger" pos="-0.056 0 -0.08">
         <joint name="impact/trigger" type="slide" axis="1 0 0" range="0 0.008" stiffness="250" springref="-0.008"

@@ -8,6 +8,9 @@
     <text name="arms_bt:arms" data="left right"/>
     <text name="arms_bt:objects" data="table tray block"/>
     <text name="arms_bt:movable" data="block"/>
+    <!-- what each object is for (the block is movable by the line above) -->
+    <text name="arms_bt:role:table" data="surface"/>
+    <text name="arms_bt:role:tray" data="surface"/>
     <!-- joint values [rad] both arms start from -->
     <numeric name="arms_bt:home" data="0 0.6 0 1.9 0 0.6 0"/>
     <!-- x, y [m], yaw [rad]: beyond |y| = 0.5 only the arm on that side reaches the block -->

@@ -8,6 +8,9 @@
     <text name="arms_bt:arms" data="left right"/>
     <text name="arms_bt:objects" data="table tray block"/>
     <text name="arms_bt:movable" data="block"/>
+    <!-- what each object is for (the block is movable by the line above) -->
+    <text name="arms_bt:role:table" data="surface"/>
+    <text name="arms_bt:role:tray" data="surface"/>
     <!-- joint values [rad] both arms start from -->
     <numeric name="arms_bt:home" data="0 0.6 0 1.9 0 0.6 0"/>
     <numeric name="arms_bt:seed_range:block" data="0.9 0.92 0.62 0.66 0 0.1"/>
