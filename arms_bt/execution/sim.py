@@ -53,7 +53,10 @@ class Simulation:
                 continue
             a = obj.qpos_adr
             classes = decl.pose_classes.get(name, ())
-            cls = classes[int(rng.integers(len(classes)))] if classes else None
+            cls = None
+            if classes:
+                w = np.array([c.weight for c in classes])
+                cls = classes[int(rng.choice(len(classes), p=w / w.sum()))]
             x, y = rng.uniform(*r.x), rng.uniform(*r.y)
             yaw = rng.uniform(*r.yaw)
             self.data.qpos[a : a + 2] = x, y

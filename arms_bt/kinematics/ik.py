@@ -47,6 +47,13 @@ class ArmIK:
         self._limits = [mink.ConfigurationLimit(m)]
         self._data = mujoco.MjData(m)
         self.max_iterations = max_iterations
+        # Limited hinge and slide joints: a qpos read from physics may sit a hair past a soft limit (a
+        # spring-loaded trigger), which would make mink's ConfigurationLimit infeasible for a frozen DOF.
+        J = mujoco.mjtJoint
+        kinds = (int(J.mjJNT_HINGE), int(J.mjJNT_SLIDE))
+        lim = [j for j in range(m.njnt) if m.jnt_limited[j] and int(m.jnt_type[j]) in kinds]
+        self._limited_adr = np.array([m.jnt_qposadr[j] for j in lim], dtype=int)
+        self._limited_range = m.jnt_range[lim].reshape(-1, 2).copy()
 
     def fk(self, q_arm: NDArray[np.float64], qpos: NDArray[np.float64] | None = None) -> Mat4:
         """T_world_site for arm joints q_arm (7,), other joints from qpos."""
@@ -74,6 +81,8 @@ class ArmIK:
         rng (seeded by the caller for repeatability).
         """
         base = np.array(self.scene.model.qpos0 if qpos is None else qpos, dtype=float)
+        a = self._limited_adr
+        base[a] = np.clip(base[a], self._limited_range[:, 0], self._limited_range[:, 1])
         target = mink.SE3.from_matrix(T_world_site)
         self._task.set_target(target)
         best: IKResult | None = None

@@ -30,7 +30,8 @@ range)::
 
 where ``qw qx qy qz`` is the object's orientation (a unit quaternion, before
 the seeded yaw about the world's z) and ``z`` [m] the height of its frame in
-the world in that resting pose. Every listed class needs its numeric.
+the world in that resting pose; an optional sixth number is the class's
+weight in the draw (default 1). Every listed class needs its numeric.
 
 The ``<custom>`` element may be in the scene file or in any file it
 ``<include>``s; includes are followed recursively with plain ElementTree
@@ -69,6 +70,7 @@ class PoseClass:
     name: str
     quat: tuple[float, float, float, float]
     z: float
+    weight: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -177,13 +179,16 @@ def _pose_classes(
                 values = [float(v) for v in raw.split()]
             except ValueError:
                 values = []
-            if len(values) != 5:
-                raise InputError(f"scene file {path}: {label} must hold five numbers (qw qx qy qz z), got {raw!r}")
+            if len(values) not in (5, 6) or (len(values) == 6 and not values[5] > 0):
+                raise InputError(
+                    f"scene file {path}: {label} must hold five numbers (qw qx qy qz z) and an optional "
+                    f"positive weight, got {raw!r}"
+                )
             norm = sum(v * v for v in values[:4]) ** 0.5
             if abs(norm - 1.0) > 1e-3:
                 raise InputError(f"scene file {path}: {label} has a quaternion of norm {norm:.4f}, not 1")
             w, x, y, z = (v / norm for v in values[:4])
-            classes.append(PoseClass(name, (w, x, y, z), values[4]))
+            classes.append(PoseClass(name, (w, x, y, z), values[4], values[5] if len(values) == 6 else 1.0))
         out[obj] = tuple(classes)
     for key in numerics:
         if key.startswith("pose_class:"):

@@ -38,15 +38,17 @@
     <text name="arms_bt:role:nut" data="nut"/>
     <!-- joint values [rad] both arms start from -->
     <numeric name="arms_bt:home" data="0 0.6 0 1.9 0 0.6 0"/>
-    <!-- x, y [m], yaw [rad] of the driver on the table -->
-    <numeric name="arms_bt:seed_range:impact" data="0.36 0.46 -0.12 0.06 -0.5 0.5"/>
+    <!-- x, y [m], yaw [rad] of the driver on the table: upright in this range, the right hand reaches the
+         tool-use grasp of the handle (by IK) -->
+    <numeric name="arms_bt:seed_range:impact" data="0.36 0.46 -0.12 0.04 -0.8 -0.4"/>
     <!-- resting poses of the driver on the table: body orientation (w x y z) and height [m] of its frame
          (the barrel axis above the handle) in the world, found by letting it settle from the nominal pose.
          upright: on its battery; left_side / right_side: on the battery's and barrel's side (tilted 1.7 deg);
          trigger_down: on the back of the barrel and battery, the trigger 2 cm over the table (tilted 4 deg).
-         Only upright leaves the handle's back (the trigger) open to the hand's approach. -->
+         Only upright leaves the handle's back (the trigger) open to the hand's approach. The sixth number of
+         upright is its weight in the seeded draw: 2 of 5 seeds stand upright. -->
     <text name="arms_bt:pose_classes:impact" data="upright left_side right_side trigger_down"/>
-    <numeric name="arms_bt:pose_class:impact:upright" data="1 0 0.00052 0 0.8709"/>
+    <numeric name="arms_bt:pose_class:impact:upright" data="1 0 0.00052 0 0.8709 2"/>
     <numeric name="arms_bt:pose_class:impact:left_side" data="0.69653 -0.71753 0 0 0.7279"/>
     <numeric name="arms_bt:pose_class:impact:right_side" data="0.69653 0.71753 0 0 0.7279"/>
     <numeric name="arms_bt:pose_class:impact:trigger_down" data="0.73101 0 -0.68237 0 0.7915"/>
