@@ -49,7 +49,7 @@ def test_seq_commits_to_the_first_grasp(tmp_path):
 
 @pytest.mark.parametrize(
     ("statement", "reason"),
-    [("beh handover(block) arm left with to=right", "no motion yet"), ("beh power_grasp(tray)", "no manipulation set for power_grasp(tray)")],
+    [("beh handover(block) arm left with to=right", "no motion yet"), ("beh pinch_grasp(block)", "no manipulation set for pinch_grasp(block)")],
 )
 def test_what_cannot_be_done_yet_fails_its_node_and_falls_back(tmp_path, statement, reason):
     f = tmp_path / "fallback.task"
@@ -79,7 +79,7 @@ def test_a_linked_group_blames_the_member_that_really_failed(tmp_path):
 
 def test_routes_report_why_each_earlier_route_was_not_taken_and_later_ones_not_tried(tmp_path):
     f = tmp_path / "routes.task"
-    f.write_text('scene "tabletop"\ntask t {\n    choose {\n        route far { beh power_grasp(tray) }\n'
+    f.write_text('scene "tabletop"\ntask t {\n    choose {\n        route far { beh pinch_grasp(block) }\n'
                  '        route near { linked { beh power_grasp(block)\n beh place(block, tray) } }\n'
                  '        route spare { linked { beh power_grasp(block) arm left\n beh place(block, tray) } }\n    }\n}\n')
     session = Session(Request(f, None, seed=0), "verify")
@@ -87,7 +87,7 @@ def test_routes_report_why_each_earlier_route_was_not_taken_and_later_ones_not_t
     outcomes = {o["route"]: o for o in session.report.route_outcomes}
     assert [o["route"] for o in session.report.route_outcomes] == ["route far", "route near", "route spare"]
     assert outcomes["route far"]["status"] == "failed"
-    assert outcomes["route far"]["failure"]["node"] == "t/choose/route far/power_grasp(tray)"
+    assert outcomes["route far"]["failure"]["node"] == "t/choose/route far/pinch_grasp(block)"
     assert outcomes["route near"]["status"] == "chosen" and outcomes["route spare"]["status"] == "not tried"
     certified = Session(Request(f, None, seed=0, all_routes=True), "verify")
     certified.verify()

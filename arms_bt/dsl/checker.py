@@ -185,8 +185,8 @@ class _Checker:
         players = sorted(o for o, r in scene.roles.items() if role in r)
         what = f"{', '.join(sorted(has))}" if has else "no role"
         self.report("E018", name.span, f"`{name.text}` cannot be the {role} of {user}{through}: scene `{scene.name}` "
-                    f"gives it {what}", f"objects that are a {role} ({ROLES[role]}): {_listing(players)}" if players
-                    else f"scene `{scene.name}` has no object that is a {role}")
+                    f"gives it {what}", f"the objects of `{scene.name}` that are a {role}: {_listing(players)}" if players
+                    else f"scene `{scene.name}` has no object that is a {role} ({ROLES[role]})")
 
     def _param_roles(self, define: a.Define, seen: frozenset[str] = frozenset()) -> dict[str, list[tuple[str, str]]]:
         """For each parameter of ``define``: the (role, behaviour) of every beh, here or in defines it calls, it reaches."""
@@ -246,7 +246,8 @@ class _Checker:
             self._object(obj, params)
         if spec is not None:
             for obj, role in zip(beh.objects, spec.roles, strict=False):
-                self._role(obj, role, f"`{name}`")
+                if obj.text not in params:  # a parameter's role is checked where the define is called
+                    self._role(obj, role, f"`{name}`")
         if beh.arm is not None:
             self._arm(beh.arm, params, spec)
         self._options(beh.options, spec, params, f"`beh {name}`" if name else "`beh`")
@@ -285,7 +286,8 @@ class _Checker:
         if len(call.args) != len(wanted) and not self.touched(call.span):
             self.report("E021", call.span, f"`{name}` takes {len(wanted)} argument{'s' if len(wanted) != 1 else ''}"
                         f" ({', '.join(wanted)}), got {len(call.args)}")
-        if id(call) not in self.info.recursive:
+        names = [p.text for p in define.params]
+        if id(call) not in self.info.recursive and len(set(names)) == len(names):
             uses = self._param_roles(define)
             for arg, param in zip(call.args, define.params, strict=False):
                 for needed, used_by in dict.fromkeys(uses.get(param.text, [])):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import time
 from collections.abc import Callable
 
@@ -9,6 +10,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from arms_bt.execution.mechanisms import Mechanisms
 from arms_bt.scene.model import GRIP_OPEN, SceneModel
 from arms_bt.world.pose import Mat4, rot_z
 
@@ -20,7 +22,9 @@ class Simulation:
 
     def __init__(self, scene: SceneModel, seed: int) -> None:
         self.scene = scene
-        self.model = scene.model
+        self.mechanisms = Mechanisms(scene.model)
+        # A scene with mechanisms gets a private MjModel: engaging a socket writes an equality's offset.
+        self.model = copy.copy(scene.model) if self.mechanisms else scene.model
         self.data = mujoco.MjData(self.model)
         self.seed = seed
         self.steps = 0
@@ -40,16 +44,28 @@ class Simulation:
         return float(self.data.time)
 
     def _place_seeded(self, rng: np.random.Generator) -> None:
-        for name, r in self.scene.declaration.seed_ranges.items():
+        """Each seeded object: a resting-pose class drawn first (where declared), then x, y and yaw."""
+        self.pose_classes: dict[str, str] = {}  # object -> the resting-pose class this seed drew
+        decl = self.scene.declaration
+        for name, r in decl.seed_ranges.items():
             obj = self.scene.objects[name]
             if obj.qpos_adr is None:
                 continue
             a = obj.qpos_adr
+            classes = decl.pose_classes.get(name, ())
+            cls = None
+            if classes:
+                w = np.array([c.weight for c in classes])
+                cls = classes[int(rng.choice(len(classes), p=w / w.sum()))]
             x, y = rng.uniform(*r.x), rng.uniform(*r.y)
             yaw = rng.uniform(*r.yaw)
             self.data.qpos[a : a + 2] = x, y
             q = np.empty(4)
             mujoco.mju_axisAngle2Quat(q, np.array([0.0, 0.0, 1.0]), yaw)
+            if cls is not None:
+                self.pose_classes[name] = cls.name
+                self.data.qpos[a + 2] = cls.z
+                mujoco.mju_mulQuat(q, q.copy(), np.array(cls.quat))
             self.data.qpos[a + 3 : a + 7] = q
 
     def realtime(self) -> None:
@@ -57,7 +73,12 @@ class Simulation:
         self._pace = (self.time, time.perf_counter())
 
     def step(self, n: int = 1) -> None:
-        mujoco.mj_step(self.model, self.data, nstep=n)
+        if self.mechanisms:
+            for _ in range(n):
+                self.mechanisms.step(self.model, self.data)
+                mujoco.mj_step(self.model, self.data)
+        else:
+            mujoco.mj_step(self.model, self.data, nstep=n)
         self.steps += n
         for observe in self.observers:
             observe(self.data)

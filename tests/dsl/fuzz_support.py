@@ -84,9 +84,10 @@ def assert_located(source: str, diagnostics: tuple) -> None:  # type: ignore[typ
 
 # --- generated programs with names of the right role ------------------------------------------------------------
 
-_GRASPS = ("power_grasp", "pinch_grasp", "tool_use_grasp")
-_TWO = ("place", "remove_nut")
-_OBJECTS = ("block", "tray", "table")
+_GRASPS = ("power_grasp", "pinch_grasp")  # tabletop has no tool: tool_use_grasp and remove_nut cannot be valid there
+_TWO = ("place",)
+_MOVABLE = ("block",)
+_SURFACES = ("tray", "table")
 _ARMS = ("left", "right")
 _OPTIONS = ("timeout=500ms", "retry=1", "tolerance=1cm", "max_candidates=3")
 
@@ -101,7 +102,8 @@ def sanitize(source: str, program: a.Program | None = None) -> str:
     valid, distinct options. Calls go to a define of the same arity written
     later in the file (so there is no recursion); a call without one becomes
     ``estimate``. Define parameters are ``p0, p1, ...`` and stand for
-    objects. The choices are a function of the program alone (counters, no
+    movable objects (calls pass ``block``); each object plays its role
+    (the primary is movable, a place's secondary a surface). The choices are a function of the program alone (counters, no
     randomness), so a hypothesis example stays reproducible.
     """
     program = program or parse_source(source).program
@@ -142,7 +144,7 @@ def sanitize(source: str, program: a.Program | None = None) -> str:
     routes = 0
     owners: list[tuple[a.Task | a.Define, int]] = [(t, -1) for t in program.tasks] + [(d, i) for i, d in enumerate(defines)]
     for owner, index in owners:
-        objects = _OBJECTS + tuple(f"p{j}" for j in range(len(getattr(owner, "params", ()))))
+        movable = _MOVABLE + tuple(f"p{j}" for j in range(len(getattr(owner, "params", ()))))
         skip_until = -1
         parents: dict[int, object] = {id(c): owner for c in owner.body}
         for stmt, _ in walk(owner):
@@ -157,8 +159,8 @@ def sanitize(source: str, program: a.Program | None = None) -> str:
                     skip_until = stmt.span.end
                     continue
                 name(stmt.behaviour, pick(_GRASPS if count == 1 else _TWO))
-                for o in stmt.objects:
-                    name(o, pick(objects))
+                for o, role in zip(stmt.objects, (movable, _SURFACES), strict=False):
+                    name(o, pick(role))
                 if stmt.arm is not None:
                     name(stmt.arm, pick(_ARMS))
             elif isinstance(stmt, a.Call):
@@ -169,7 +171,7 @@ def sanitize(source: str, program: a.Program | None = None) -> str:
                     continue
                 name(stmt.name, f"d{callee}")
                 for arg in stmt.args:
-                    name(arg, pick(objects))
+                    name(arg, _MOVABLE[0])
             elif isinstance(stmt, a.Route):
                 if isinstance(parents.get(id(stmt)), a.Choose):
                     routes += 1

@@ -33,15 +33,23 @@ def test_get_unknown_lists_the_known() -> None:
         get("powr_grasp")
 
 
+PLAYERS = {  # an object of each role, per test scene
+    "tabletop": {"movable": "block", "surface": "tray"},
+    "impact_nut": {"movable": "impact", "tool": "impact", "nut": "nut", "surface": "table"},
+}
+
+
 @pytest.mark.parametrize("name", sorted(REGISTRY))
 def test_every_behaviour_checks_with_its_object_count(name: str) -> None:
     spec = REGISTRY[name]
-    objects = ", ".join(["block", "tray"][: spec.min_objects])
+    scene = next(s for s, players in PLAYERS.items() if all(r in players for r in spec.roles))
+    head = f'scene "{scene}"\n'
+    objects = ", ".join(PLAYERS[scene][r] for r in spec.roles)
     extra = " with " + ", ".join(f"{o.key}=right" for o in spec.options if o.required) if any(
         o.required for o in spec.options) else ""
-    assert codes(HEAD + f"task t {{ beh {name}({objects}) arm left{extra} }}\n") == []
-    too_many = ", ".join(["block", "tray", "table"][: spec.max_objects + 1])
-    assert [c for c, _, _ in codes(HEAD + f"task t {{ beh {name}({too_many}) arm left{extra} }}\n")] == ["E014"]
+    assert codes(head + f"task t {{ beh {name}({objects}) arm left{extra} }}\n") == []
+    too_many = objects + ", table" * (spec.max_objects + 1 - spec.min_objects)
+    assert [c for c, _, _ in codes(head + f"task t {{ beh {name}({too_many}) arm left{extra} }}\n")] == ["E014"]
 
 
 def test_a_new_behaviour_is_checked_from_the_registry_alone(monkeypatch: pytest.MonkeyPatch) -> None:

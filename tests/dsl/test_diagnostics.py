@@ -73,6 +73,11 @@ TABLE: list[tuple[str, str, list[tuple[str, int, int]]]] = [
     ("parameters stand for objects and arms",
      HEAD + "task t { f(block, right) }\ndefine f(x, hand) { beh place(x, table) arm hand with retry=1 }\n", []),
     ("unknown call argument", HEAD + "task t { f(blok) }\ndefine f(x) { estimate }\n", [("E011", 2, 12)]),
+    ("place on what is no surface", HEAD + "task t { beh place(block, block) }\n", [("E018", 2, 27)]),
+    ("remove_nut with neither tool nor nut", HEAD + "task t { beh remove_nut(block, tray) }\n", [("E018", 2, 25), ("E018", 2, 32)]),
+    ("grasp of a fixed surface", HEAD + "task t { beh power_grasp(table) }\n", [("E018", 2, 26)]),
+    ("role through two calls", HEAD + "task t { f(block, block) }\ndefine f(x, s) { g(x, s) }\n"
+     "define g(o, on) { beh place(o, on) }\n", [("E018", 2, 19)]),
     ("unknown option", HEAD + "task t { beh power_grasp(block) with timout=5s }\n", [("E030", 2, 38)]),
     ("behaviour option elsewhere", HEAD + "task t { seq { estimate } with to=left }\n", [("E030", 2, 32)]),
     ("bad value kind", HEAD + "task t { estimate with retry=fast }\n", [("E031", 2, 24)]),

@@ -99,10 +99,8 @@ def test_nul_and_control_characters() -> None:
 
 # --- big and deep files all the way through: compile, render, tick ------------------------------------------------
 
-ONE_OBJECT = [f"beh {b}({o}){arm}" for b in ("power_grasp", "pinch_grasp", "tool_use_grasp")
-              for o in ("block", "tray", "table") for arm in ("", " arm left", " arm right")]
-TWO_OBJECTS = [f"beh {b}({o}, {s}){arm}" for b in ("place", "remove_nut") for o in ("block", "tray", "table")
-               for s in ("block", "tray", "table") for arm in ("", " arm left", " arm right")]
+ONE_OBJECT = [f"beh {b}(block){arm}" for b in ("power_grasp", "pinch_grasp") for arm in ("", " arm left", " arm right")]
+TWO_OBJECTS = [f"beh place(block, {s}){arm}" for s in ("tray", "table") for arm in ("", " arm left", " arm right")]
 BEHS = ONE_OBJECT + TWO_OBJECTS
 
 
