@@ -56,4 +56,4 @@ class Estimator:
                     continue
                 if sim.touching(info.pad_geoms, obj.geoms) == info.pad_geoms:
                     grasps.append(Grasp(a, name, inv(sim.site_pose(a)) @ objects[name]))
-        return WorldState(objects, arms, grippers, tuple(grasps))
+        return WorldState(objects, arms, grippers, tuple(grasps), sim.links())

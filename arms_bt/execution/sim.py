@@ -121,6 +121,12 @@ class Simulation:
         T[:3, 3] = self.data.site_xpos[s]
         return T
 
+    def links(self) -> tuple[tuple[str, str], ...]:
+        """L as the scene's mechanisms have it now: (nut, what it is threaded on) while the thread holds the nut."""
+        threads = self.scene.declaration.threads
+        return tuple((nut, threads[nut]) for nut, t in self.mechanisms.threads.items()
+                     if nut in threads and t.on_thread(self.data))
+
     def touching(self, geoms_a: frozenset[int], geoms_b: frozenset[int]) -> set[int]:
         """Geoms of ``geoms_a`` in contact with any geom of ``geoms_b``."""
         found = set()

@@ -21,6 +21,12 @@ Roles are among ``surface`` (things are placed on it), ``movable`` (it can
 be grasped and carried), ``tool`` (it has a working end), ``nut`` (it turns
 off a bolt) and ``fixture`` (fixed, it holds something).
 
+A nut declares the object it is threaded on and, optionally, the surface
+where it comes to rest once it is off (what W_model predicts)::
+
+      <text name="arms_bt:thread:nut" data="bolt"/>
+      <text name="arms_bt:catch:nut" data="catch"/>
+
 A movable object may declare classes of resting poses that ``--seed`` draws
 from (one class uniformly at random, then x, y and yaw from its seed
 range)::
@@ -86,6 +92,8 @@ class SceneDeclaration:
     seed_ranges: Mapping[str, SeedRange] = field(default_factory=lambda: MappingProxyType({}))
     roles: Mapping[str, frozenset[str]] = field(default_factory=lambda: MappingProxyType({}))
     pose_classes: Mapping[str, tuple[PoseClass, ...]] = field(default_factory=lambda: MappingProxyType({}))
+    threads: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))  # nut -> the object it is threaded on
+    catches: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))  # nut -> where it comes to rest when off
 
 
 def _iter_custom(path: Path, root_dir: Path, seen: set[Path]) -> Iterator[tuple[Path, ET.Element]]:
@@ -234,10 +242,24 @@ def load_declaration(path: Path) -> SceneDeclaration:
         ranges[obj] = _seed_range(path, obj, data)
     roles = _roles(path, objects, movable, texts)
     classes = _pose_classes(path, movable, texts, numerics)
+    threads, catches = (_pairs(path, kind, objects, texts) for kind in ("thread", "catch"))
     return SceneDeclaration(
         path.stem, path, arms, objects, movable, MappingProxyType(ranges),
-        MappingProxyType(roles), MappingProxyType(classes),
+        MappingProxyType(roles), MappingProxyType(classes), MappingProxyType(threads), MappingProxyType(catches),
     )
+
+
+def _pairs(path: Path, kind: str, objects: tuple[str, ...], texts: dict[str, str]) -> dict[str, str]:
+    """``arms_bt:KIND:A`` = ``B`` declarations, both objects of the scene (thread: the nut A is on B; catch: A comes to rest on B)."""
+    out = {}
+    for key, data in texts.items():
+        if key.startswith(kind + ":"):
+            a, b = key[len(kind) + 1:], data.strip()
+            bad = [n for n in (a, b) if n not in objects]
+            if bad:
+                raise InputError(f"scene file {path}: arms_bt:{key} names {', '.join(map(repr, bad))}, not among its objects")
+            out[a] = b
+    return out
 
 
 def shipped_scenes_dir() -> Path:

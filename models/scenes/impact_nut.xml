@@ -36,6 +36,9 @@
     <text name="arms_bt:role:fixture" data="fixture"/>
     <text name="arms_bt:role:bolt" data="fixture"/>
     <text name="arms_bt:role:nut" data="nut"/>
+    <!-- the nut is threaded on the bolt (L holds nut-bolt while the thread holds it); freed, it falls into the catch -->
+    <text name="arms_bt:thread:nut" data="bolt"/>
+    <text name="arms_bt:catch:nut" data="catch"/>
     <!-- joint values [rad] both arms start from -->
     <numeric name="arms_bt:home" data="0 0.6 0 1.9 0 0.6 0"/>
     <!-- x, y [m], yaw [rad] of the driver on the table: upright in this range, the right hand reaches the

@@ -160,13 +160,13 @@ def nut_removed(sim: Simulation, nut: str) -> Outcome:
     """Whether ``nut`` is off its bolt, read from MuJoCo: thread released, clear of the tip, not touching the bolt."""
     thread = sim.mechanisms.threads[nut]
     bolt = sim.scene.declaration.threads.get(nut)
-    T_tip = sim.site_pose_named(f"{bolt}_tip") if bolt else None
     p = sim.object_pose(nut)[:3, 3]
     details: dict[str, object] = {"position": [round(float(v), 4) for v in p], "rise": round(thread.rise(sim.data), 4)}
     if not thread.released:
         return Outcome.failed(Reason.NOT_REMOVED, f"{nut} is still on its thread (rise {thread.rise(sim.data) * 1000:.1f} mm)",
                               nut, **details)
-    if T_tip is not None:
+    if bolt is not None:
+        T_tip = sim.site_pose_named(f"{bolt}_tip")
         past = float((p - T_tip[:3, 3]) @ T_tip[:3, 2])
         details["past_tip"] = round(past, 4)
         if past < CLEAR_OF_TIP:
