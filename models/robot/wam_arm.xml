@@ -90,8 +90,8 @@
     <position name="j5" class="wrist" joint="j5" ctrlrange="-4.76 1.24"/>
     <position name="j6" class="wrist" joint="j6" ctrlrange="-1.6 1.6"/>
     <position name="j7" class="wrist" joint="j7" ctrlrange="-3.0 3.0"/>
-    <position name="grip" joint="finger_a" kp="400" kv="10" ctrlrange="0 0.05" forcelimited="true" forcerange="-40 40"/>
-    <!-- pushes with at most 10 N: 2.5x the trigger spring at full travel (impact_nut.xml) -->
-    <position name="trigger" joint="trigger" kp="1000" kv="20" ctrlrange="0 0.045" forcelimited="true" forcerange="-10 10"/>
+    <position name="grip" joint="finger_a" kp="4000" kv="40" ctrlrange="0 0.05" forcelimited="true" forcerange="-60 60"/>
+    <!-- pushes with at most 8 N: 2x the trigger spring at full travel (impact_nut.xml) -->
+    <position name="trigger" joint="trigger" kp="1000" kv="20" ctrlrange="0 0.045" forcelimited="true" forcerange="-8 8"/>
   </actuator>
 </mujoco>

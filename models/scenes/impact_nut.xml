@@ -64,7 +64,7 @@
 
   <default>
     <default class="part">
-      <geom condim="4" friction="1.0 0.02 0.002" rgba="0.85 0.55 0.1 1"/>
+      <geom condim="4" friction="1.0 0.05 0.002" solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.85 0.55 0.1 1"/>
     </default>
     <default class="steel">
       <geom condim="4" friction="0.8 0.02 0.002" rgba="0.7 0.7 0.72 1"/>
