@@ -201,7 +201,7 @@ class Mechanisms:
         self.drives: dict[str, SocketDrive] = {}
         for tool, v in _numerics(model, "engage").items():
             what = f"arms_bt:engage:{tool}"
-            limits = _values(v, 6, what)
+            a0, l0, p0, a1, l1, p1 = _values(v, 6, what)
             eq = _id(model, E, f"{tool}/drive", what)
             thread = by_turn.get(int(model.eq_obj1id[eq]))
             if model.eq_type[eq] != mujoco.mjtEq.mjEQ_JOINT or thread is None:
@@ -213,7 +213,7 @@ class Mechanisms:
                 tool, thread, int(model.jnt_qposadr[sock]),
                 int(model.jnt_qposadr[_id(model, J, f"{tool}/socket_slide", what)]),
                 _id(model, mujoco.mjtObj.mjOBJ_SITE, f"{tool}/socket", what), geoms, eq,
-                limits[:3], limits[3:],
+                (a0, l0, p0), (a1, l1, p1),
             )
 
     def __bool__(self) -> bool:
