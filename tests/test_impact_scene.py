@@ -403,3 +403,29 @@ def test_a_malformed_declaration_is_a_located_input_error(tmp_path, extra, messa
     with pytest.raises(InputError) as err:
         load_declaration(path)
     assert message in str(err.value) and str(path) in str(err.value)
+
+
+# ---------------------------------------------------------------- the nut as an object
+
+
+def test_the_nut_moves_on_its_carriers_free_joint_and_a_pose_written_there_places_it(scene):
+    nut = scene.objects["nut"]
+    m = scene.model
+    assert nut.qpos_adr == m.jnt_qposadr[m.joint("nut/carrier").id]
+    d = mujoco.MjData(m)
+    d.qpos[nut.qpos_adr : nut.qpos_adr + 7] = [0.6, 0.36, 0.72, 0.0, 1.0, 0.0, 0.0]  # as planning writes a pose
+    mujoco.mj_kinematics(m, d)
+    assert np.allclose(d.xpos[nut.body_id], [0.6, 0.36, 0.72])
+    assert np.allclose(d.xquat[nut.body_id], [0.0, 1.0, 0.0, 0.0])
+
+
+def test_the_estimate_knows_the_nut_exactly_on_its_thread_and_with_noise_once_off(scene):
+    from arms_bt.execution.estimator import Estimator
+
+    sim = Simulation(scene, 0)
+    estimator = Estimator(sim, 0.003, 0)
+    assert np.allclose(estimator.estimate().objects["nut"], sim.object_pose("nut"))
+    sim.data.qfrc_applied[_dof(sim, "nut/turn")] = 0.3
+    while not sim.mechanisms.threads["nut"].released:
+        sim.run(0.1)
+    assert not np.allclose(estimator.estimate().objects["nut"], sim.object_pose("nut"), atol=1e-4)

@@ -3,7 +3,8 @@
 Movable objects' positions get Gaussian noise of ``noise`` metres per axis,
 their orientations a rotation whose axis-angle vector has ``10 * noise``
 radians per axis (fixed objects such as the table and the tray are known
-from the scene model); joint
+from the scene model, and so is a movable object while an active weld
+equality holds its root body, like a nut still on its thread); joint
 values are read exactly (encoders); the grasp state Gr comes from contacts: a
 hand holds an object when both of its finger pads touch it.
 """
@@ -25,6 +26,16 @@ class Estimator:
         self.sim = sim
         self.noise = float(noise)
         self.rng = np.random.default_rng([seed, 7919])
+        m = sim.model
+        weld = mujoco.mjtEq.mjEQ_WELD
+        self._welds = {
+            name: [e for e in range(m.neq) if m.eq_type[e] == weld and root in (m.eq_obj1id[e], m.eq_obj2id[e])]
+            for name, obj in sim.scene.objects.items()
+            for root in [int(m.body_rootid[obj.body_id])]
+        }
+
+    def _fixed_now(self, name: str) -> bool:
+        return any(self.sim.data.eq_active[e] for e in self._welds[name])
 
     def _noisy(self, T: np.ndarray) -> np.ndarray:
         if self.noise <= 0:
@@ -46,7 +57,7 @@ class Estimator:
         objects = {}
         for name, obj_info in scene.objects.items():
             T = sim.object_pose(name)
-            objects[name] = self._noisy(T) if obj_info.qpos_adr is not None else T
+            objects[name] = self._noisy(T) if obj_info.qpos_adr is not None and not self._fixed_now(name) else T
         arms = {a: sim.data.qpos[info.qpos_adr].copy() for a, info in scene.arms.items()}
         grippers = {a: float(sim.data.qpos[info.finger_qpos_adr].mean()) for a, info in scene.arms.items()}
         grasps = []

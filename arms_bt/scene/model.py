@@ -54,7 +54,7 @@ class ObjectInfo:
     name: str
     body_id: int
     geoms: frozenset[int]
-    qpos_adr: int | None  # free joint address for movable objects, else None
+    qpos_adr: int | None  # address of the free joint it moves on (its root body's), else None
     dof_adr: int | None
 
 
@@ -120,12 +120,20 @@ class SceneModel:
         )
 
     def _object(self, name: str) -> ObjectInfo:
+        """An object's body; a movable one moves on the free joint of its root body.
+
+        The root is the body itself or, for an object nested in a free body (the nut in its carrier,
+        which turns and rises on inner joints), its top-level ancestor: with the inner joints at
+        qpos0 the object's frame is the root's, so writing a pose into the root's free joint places
+        the object there (as planning does).
+        """
         m = self.model
         body = self._id(mujoco.mjtObj.mjOBJ_BODY, name)
         geoms = frozenset(g for g in range(m.ngeom) if _is_descendant(m, int(m.geom_bodyid[g]), body))
+        root = int(m.body_rootid[body])
         qadr = dadr = None
-        if m.body_jntnum[body] == 1 and m.jnt_type[m.body_jntadr[body]] == mujoco.mjtJoint.mjJNT_FREE:
-            j = m.body_jntadr[body]
+        if m.body_jntnum[root] == 1 and m.jnt_type[m.body_jntadr[root]] == mujoco.mjtJoint.mjJNT_FREE:
+            j = m.body_jntadr[root]
             qadr, dadr = int(m.jnt_qposadr[j]), int(m.jnt_dofadr[j])
         return ObjectInfo(name=name, body_id=body, geoms=geoms, qpos_adr=qadr, dof_adr=dadr)
 
