@@ -60,6 +60,8 @@ def load_set(obj: str, behaviour: str, surface: str | None = None, root: Path | 
     data = _read(path)
     if surface is None:
         raw = data["candidates"]
+    elif "candidates" in data and data.get("secondary") == surface:  # a file for one secondary object
+        raw = data["candidates"]
     else:
         surfaces = data.get("surfaces") or data.get("secondaries") or {}
         if surface not in surfaces:

@@ -106,7 +106,7 @@ class ArmCollisionChecker:
         self._data = d = mujoco.MjData(m)
         d.qpos[:] = qpos
         mujoco.mj_kinematics(m, d)
-        held_geoms = scene.objects[held.object].geoms if held else frozenset()
+        held_geoms = frozenset(collidable_geoms(m)) & scene.objects[held.object].geoms if held else frozenset()  # not visual-only geoms
         ignored = set(held_geoms).union(*(scene.objects[n].geoms for n in ignore_objects))
         self._arm_geoms = [g for g in collidable_geoms(m) if g in self.arm.geoms]
         static = [g for g in collidable_geoms(m) if g not in self.arm.geoms and g not in ignored and coal_shape(m, g) is not None]

@@ -1,10 +1,10 @@
 """remove_nut(TOOL, NUT): bring the held tool onto the nut, press the trigger until the nut is off the bolt.
 
-A candidate is T_nutsite_socketsite: where the tool's working end (site
-``TOOL/socket``, z out of the tool) seats on the nut's outer face (site
-``NUT``, z out along the bolt), pressed in by a few millimetres so that the
-socket's spring float is compressed; the candidates differ by the tool's roll
-about the bolt axis. The hand's poses follow from the grasp offset in Gr.
+A candidate is T_nut_socketsite: where the tool's working end (site
+``TOOL/socket``, z out of the tool) seats on the nut's outer face (the site
+``NUT``, z out along the bolt), in the nut's frame; the contact pose presses
+PRESS past the face so that the socket's spring float is compressed. The
+candidates differ by the tool's roll about the bolt axis. The hand's poses follow from the grasp offset in Gr.
 
 The expected motion: approach along the bolt axis to the seat; then, with the
 trigger finger pressing the trigger, follow the nut as it rises (the socket
@@ -49,6 +49,7 @@ else:
 SPEC = BehaviourSpec("remove_nut", 2, 2, None, "tool", roles=("tool", "nut"),
                      doc="bring the held tool (primary) onto the nut (secondary), press the trigger until the nut is off")
 
+PRESS = 0.004  # [m] the seat is commanded this far past the nut's face: the float (12 mm) engages past 1 mm
 FOLLOW_POINTS = 4  # poses along the bolt axis the follow passes (IK solved for each in verification)
 RUN_OUT = 0.004  # [m] the follow goes this far past the thread's length
 TRIGGER_DEADLINE = 8.0  # [s] of pressing before the behaviour gives up (9 turns take about 3.3 s)
@@ -73,10 +74,9 @@ class RemoveNut(Behaviour):
         tool, nut = objects
         grasp = world.grasp_of(arm)
         assert grasp is not None and grasp.object == tool  # the precondition
-        T_world_nut = world.objects[nut] @ scene.T_object_site(nut, nut)
+        axis = (world.objects[nut] @ scene.T_object_site(nut, nut))[:3, 2]  # out along the bolt, where the nut goes
         T_site_socket = grasp.T_site_object @ scene.T_object_site(tool, f"{tool}/socket")
-        contact = T_world_nut @ c.T @ pose.inv(T_site_socket)
-        axis = T_world_nut[:3, 2]  # out along the bolt, towards where the nut goes
+        contact = _along(world.objects[nut] @ c.T @ pose.inv(T_site_socket), axis, -PRESS)
         length = thread_length(scene, nut)
         along = [length * (k + 1) / FOLLOW_POINTS for k in range(FOLLOW_POINTS - 1)] + [length + RUN_OUT]
         return Poses(_along(contact, axis, c.approach), contact, _along(contact, axis, length + RUN_OUT + c.lift),
