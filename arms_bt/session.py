@@ -128,7 +128,7 @@ class Session:
         t0 = time.perf_counter()
         if self.request.realtime:
             sim.realtime()
-        self.executor = executor = Executor(self.ctx, plan, PhysicalWorld(sim, self.estimator),
+        self.executor = executor = Executor(self.ctx, plan, PhysicalWorld(sim, self.estimator, self.ctx),
                                             on_event=self.recorder.log_event if self.recorder else None)
         try:
             status = tick_to_end(root, executor)
@@ -173,19 +173,19 @@ class FinalCheck:
 
 
 def final_check(executor: Executor) -> list[FinalCheck]:
-    """Each object's last lasting behaviour that ran, checked again in physics; those on the executed route that never ran fail."""
+    """Each object's last behaviour that ran, checked again in physics if lasting; lasting ones on the executed route that never ran fail."""
     from arms_bt.manipulation.behaviours import implementation
 
     sim = executor.world.sim
     last: dict[str, str] = {}
-    for node in executor.ran:
+    for node in executor.ran:  # the last behaviour that ran on each object: a grasp after a place supersedes it
         step = executor.steps[node]
-        behaviour = implementation(step.behaviour)
-        if behaviour.lasting:
-            last[behaviour.lasting_key(step.objects)] = node
+        last[implementation(step.behaviour).lasting_key(step.objects)] = node
     checks = []
     for node in last.values():
         step = executor.steps[node]
+        if not implementation(step.behaviour).lasting:
+            continue
         checks.append(FinalCheck(node, step.behaviour, step.objects, implementation(step.behaviour).success(sim, step.arm, step.objects)))
     for node, step in executor.steps.items():
         if node not in executor.ran and implementation(step.behaviour).lasting and executor.on_executed_route(node):

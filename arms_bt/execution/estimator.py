@@ -6,7 +6,10 @@ radians per axis (fixed objects such as the table and the tray are known
 from the scene model, and so is a movable object while an active weld
 equality holds its root body, like a nut still on its thread); joint
 values are read exactly (encoders); the grasp state Gr comes from contacts: a
-hand holds an object when both of its finger pads touch it.
+hand holds an object when both of its finger pads touch it. A held object's
+pose is its hand's pose composed with its in-hand offset, the mean of every
+observation since the grasp closed (``observe`` runs after every slice of a
+motion, ``estimate`` once more).
 """
 
 from __future__ import annotations
@@ -15,10 +18,13 @@ import mujoco
 import numpy as np
 
 from arms_bt.execution.sim import Simulation
-from arms_bt.world.pose import inv
+from arms_bt.world.pose import angle_between, distance, from_quat, inv, quat
 from arms_bt.world.state import Grasp, WorldState
 
 ORIENTATION_NOISE_PER_METRE = 10.0  # [rad per m of position noise]
+SLIP_DISTANCE = 0.002  # [m] an in-hand sample this far from the mean (beyond noise) means the object moved in the hand
+SLIP_ANGLE = 0.03  # [rad]
+IN_HAND_GAIN = 0.1  # weight of a new in-hand sample once the filter has ten
 
 
 class Estimator:
@@ -26,6 +32,7 @@ class Estimator:
         self.sim = sim
         self.noise = float(noise)
         self.rng = np.random.default_rng([seed, 7919])
+        self._in_hand: dict[str, _InHand] = {}  # held object -> its in-hand offset filter
         m = sim.model
         weld = mujoco.mjtEq.mjEQ_WELD
         self._welds = {
@@ -52,19 +59,72 @@ class Estimator:
             out[:3, :3] = R.reshape(3, 3) @ T[:3, :3]
         return out
 
+    def _held(self) -> list[tuple[str, str]]:
+        """(arm, object) for every hand whose two finger pads touch a movable object (Gr by touch)."""
+        sim, scene = self.sim, self.sim.scene
+        return [(a, name) for a, info in scene.arms.items() for name, obj in scene.objects.items()
+                if obj.qpos_adr is not None and sim.touching(info.pad_geoms, obj.geoms) == info.pad_geoms]
+
+    def observe(self) -> None:
+        """One look at the hands: every held object's offset from its hand, averaged since it was grasped.
+
+        A held object moves with the hand until Gr changes, so its in-hand offset is filtered over
+        the (noisy) observations since the grasp closed: their mean at first, then an exponential
+        average with weight IN_HAND_GAIN, which follows an object that creeps in the hand while it
+        divides the noise by about 4.4 (sqrt(2 / gain - 1)). A sample far from the filter's value (a slip) starts afresh.
+        """
+        held = self._held()
+        kept: dict[str, _InHand] = {}
+        for arm, name in held:
+            sample = inv(self.sim.site_pose(arm)) @ self._noisy(self.sim.object_pose(name))
+            acc = self._in_hand.get(name)
+            if acc is None or acc.arm != arm or acc.jumped(sample, self.noise):
+                acc = _InHand(arm)
+            acc.add(sample)
+            kept[name] = acc
+        self._in_hand = kept
+
     def estimate(self) -> WorldState:
         sim, scene = self.sim, self.sim.scene
+        self.observe()
         objects = {}
         for name, obj_info in scene.objects.items():
             T = sim.object_pose(name)
             objects[name] = self._noisy(T) if obj_info.qpos_adr is not None and not self._fixed_now(name) else T
+        grasps = []
+        for name, acc in self._in_hand.items():
+            offset = acc.mean()
+            objects[name] = sim.site_pose(acc.arm) @ offset
+            grasps.append(Grasp(acc.arm, name, offset))
         arms = {a: sim.data.qpos[info.qpos_adr].copy() for a, info in scene.arms.items()}
         grippers = {a: float(sim.data.qpos[info.finger_qpos_adr].mean()) for a, info in scene.arms.items()}
-        grasps = []
-        for a, info in scene.arms.items():
-            for name, obj in scene.objects.items():
-                if obj.qpos_adr is None:
-                    continue
-                if sim.touching(info.pad_geoms, obj.geoms) == info.pad_geoms:
-                    grasps.append(Grasp(a, name, inv(sim.site_pose(a)) @ objects[name]))
-        return WorldState(objects, arms, grippers, tuple(grasps), sim.links())
+        return WorldState(objects, arms, grippers, tuple(sorted(grasps, key=lambda g: g.arm)), sim.links())
+
+
+class _InHand:
+    """The filtered offset T_site_object of a held object from its hand."""
+
+    def __init__(self, arm: str) -> None:
+        self.arm = arm
+        self.n = 0
+        self.position = np.zeros(3)
+        self.quat = np.zeros(4)
+
+    def add(self, T: np.ndarray) -> None:
+        q = quat(T)
+        if self.n and q @ self.quat < 0:  # the same rotation as -q: average on one side
+            q = -q
+        self.n += 1
+        gain = max(1.0 / self.n, IN_HAND_GAIN)  # the plain mean until it weighs samples less than the gain
+        self.position += gain * (T[:3, 3] - self.position)
+        self.quat += gain * (q - self.quat)
+
+    def mean(self) -> np.ndarray:
+        return from_quat(self.position, self.quat / np.linalg.norm(self.quat))
+
+    def jumped(self, T: np.ndarray, noise: float) -> bool:
+        """Whether a sample lies too far from the mean to be noise (the object moved in the hand)."""
+        if not self.n:
+            return False
+        mean = self.mean()
+        return distance(mean, T) > SLIP_DISTANCE + 6 * noise or angle_between(mean, T) > SLIP_ANGLE + 6 * ORIENTATION_NOISE_PER_METRE * noise

@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from arms_bt.execution.mechanisms import Mechanisms
+from arms_bt.execution.payload import PayloadCompensation
 from arms_bt.scene.model import GRIP_OPEN, SceneModel
 from arms_bt.world.pose import Mat4, rot_z
 
@@ -29,6 +30,7 @@ class Simulation:
         self.seed = seed
         self.steps = 0
         self.observers: list[Callable[[mujoco.MjData], None]] = []  # called after every step() (a recorder)
+        self.payload = PayloadCompensation(scene)  # the arm controllers' feed-forward for what the hands hold
         self._pace: tuple[float, float] | None = None  # (sim time, wall time) at which real-time pacing began
         self._place_seeded(np.random.default_rng(seed))
         for arm in scene.arms.values():
@@ -73,6 +75,7 @@ class Simulation:
         self._pace = (self.time, time.perf_counter())
 
     def step(self, n: int = 1) -> None:
+        self.payload(self.model, self.data, self.touching)
         if self.mechanisms:
             for _ in range(n):
                 self.mechanisms.step(self.model, self.data)

@@ -19,6 +19,7 @@ from arms_bt.executive.context import PlanningContext
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
 from arms_bt.manipulation.phases import Actuator, Phase
 from arms_bt.planning.timing import Trajectory
+from arms_bt.world.pose import Mat4
 from arms_bt.world.state import WorldState
 
 __all__ = ["ModelWorld", "PhysicalWorld", "moved"]
@@ -72,8 +73,22 @@ class PhysicalWorld:
     per ``next()``, so that a py_trees leaf can run them without blocking.
     """
 
-    def __init__(self, sim: Simulation, estimator: Estimator) -> None:
-        self.sim, self.estimator = sim, estimator
+    def __init__(self, sim: Simulation, estimator: Estimator, ctx: PlanningContext | None = None) -> None:
+        self.sim, self.estimator, self.ctx = sim, estimator, ctx  # ctx: the robot's kinematics, for corrections
+
+    def resolve(self, arm: str, targets: list[Mat4], q_seed: NDArray[np.float64]) -> list[NDArray[np.float64]] | None:
+        """Joint values reaching each tool-site pose in turn from q_seed (mink IK on W_est), or None if one has none."""
+        if self.ctx is None:
+            return None
+        qpos, ik, out = self.ctx.qpos(self.estimate()), self.ctx.ik[arm], []
+        q = q_seed
+        for T in targets:
+            result = ik.solve(T, q, qpos)
+            if not result.success:
+                return None
+            q = result.q
+            out.append(q)
+        return out
 
     def estimate(self) -> WorldState:
         return self.estimator.estimate()
@@ -82,7 +97,9 @@ class PhysicalWorld:
         return self.sim.data.qpos[self.sim.scene.arms[arm].qpos_adr].copy()
 
     def perform(self, phase: Phase) -> Iterator[None]:
-        return phase.execute(self)
+        for _ in phase.execute(self):
+            self.estimator.observe()  # the hands are watched while they move
+            yield
 
     def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
         return behaviour.success(self.sim, member.arm, objects)

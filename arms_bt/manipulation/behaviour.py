@@ -141,7 +141,7 @@ class Behaviour(ABC):
         raise NotImplementedError
 
     def lasting_key(self, objects: tuple[str, ...]) -> str:
-        """The object whose state a lasting success concerns (the last behaviour per key is checked at the end)."""
+        """The object whose state the behaviour leaves (the final check reads each object's last behaviour, if lasting)."""
         return objects[0]
 
 

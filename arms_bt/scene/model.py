@@ -25,7 +25,7 @@ ARM_DOF = 7
 GRIP_OPEN = 0.05  # [m] finger travel when open
 GRIP_CLOSED = 0.0
 TRIGGER_RETRACTED = 0.0  # [m] trigger finger travel: 0 is in the palm, clear of any grasped object
-TRIGGER_EXTENDED = 0.045  # [m] its full travel along the approach direction
+TRIGGER_EXTENDED = 0.06  # [m] its full travel along the approach direction
 
 
 @dataclass(frozen=True)

@@ -55,9 +55,10 @@
                     <!-- The trigger finger (the Barrett hand's third finger, reduced to a plunger): slides
                          out of the palm centre along the approach direction (the grasp site's +z) between
                          the two pads, driven on its own. Retracted (q = 0) its pad face is 6 mm above the
-                         palm top, 54 mm short of the grasp site; fully out (q = 0.045) it is 9 mm short. -->
+                         palm top, 54 mm short of the grasp site; fully out (q = 0.06) 6 mm past it, so that it still
+                         presses the trigger of a tool held up to 2 cm further out than planned. -->
                     <body name="trigger" pos="0 0 0.105" gravcomp="1">
-                      <joint name="trigger" class="arm" type="slide" axis="0 0 1" range="0 0.045" damping="3" armature="0.01"/>
+                      <joint name="trigger" class="arm" type="slide" axis="0 0 1" range="0 0.06" damping="3" armature="0.01"/>
                       <geom name="trigger_pad" class="pad" size="0.008 0.008 0.003" pos="0 0 0.003"/>
                     </body>
                   </body>
@@ -92,6 +93,6 @@
     <position name="j7" class="wrist" joint="j7" ctrlrange="-3.0 3.0"/>
     <position name="grip" joint="finger_a" kp="4000" kv="40" ctrlrange="0 0.05" forcelimited="true" forcerange="-60 60"/>
     <!-- pushes with at most 8 N: 2x the trigger spring at full travel (impact_nut.xml) -->
-    <position name="trigger" joint="trigger" kp="1000" kv="20" ctrlrange="0 0.045" forcelimited="true" forcerange="-8 8"/>
+    <position name="trigger" joint="trigger" kp="1000" kv="20" ctrlrange="0 0.06" forcelimited="true" forcerange="-8 8"/>
   </actuator>
 </mujoco>

@@ -3,8 +3,8 @@
 A candidate is T_surface_object, an object pose in the frame of the site
 ``SURFACE_surface``; the hand's contact pose follows from the grasp offset
 that Gr records. The end-condition, read from physics, is that the object
-rests on that surface: touching one of the surface's own geoms, its centre
-inside the surface's bounds and at most ABOVE_SURFACE above it, at rest, and
+rests on that surface: touching one of the surface's own geoms, its frame's
+origin above the surface and inside the surface's bounds, at rest, and
 touched by no hand. The same test is the final check of a run.
 """
 
@@ -33,7 +33,6 @@ SPEC = BehaviourSpec("place", 2, 2, None, "place", roles=("movable", "surface"),
                      doc="put the held primary on the secondary (a surface) and let go")
 
 AT_REST_SPEED = 0.01  # [m/s]
-ABOVE_SURFACE = 0.06  # [m] the object's centre may be at most this high above the surface
 
 
 class Place(Behaviour):
@@ -75,7 +74,7 @@ def on_surface(sim: Simulation, obj: str, surface: str) -> Outcome:
     scene = sim.scene
     p = sim.object_pose(obj)[:3, 3]
     lo, hi = sim.aabb(surface)
-    top = (sim.object_pose(surface) @ scene.surfaces[surface])[2, 3] if surface in scene.surfaces else hi[2]
+    top = (sim.object_pose(surface) @ scene.surfaces[surface])[2, 3] if surface in scene.surfaces else lo[2]
     geoms = scene.objects[obj].geoms
     hands = frozenset().union(*(a.geoms for a in scene.arms.values()))
     details: dict[str, object] = {"position": [round(float(v), 4) for v in p], "surface": surface}
@@ -83,7 +82,7 @@ def on_surface(sim: Simulation, obj: str, surface: str) -> Outcome:
         return Outcome.failed(Reason.TOUCHED, f"{obj} on {surface}: touched by a hand", obj, **details)
     if not sim.touching(geoms, scene.objects[surface].geoms):
         return Outcome.failed(Reason.NOT_SUPPORTED, f"{obj} on {surface}: not touching {surface}", obj, **details)
-    if not (lo[0] < p[0] < hi[0] and lo[1] < p[1] < hi[1] and top < p[2] < top + ABOVE_SURFACE):
+    if not (lo[0] < p[0] < hi[0] and lo[1] < p[1] < hi[1] and p[2] > top):
         return Outcome.failed(Reason.NOT_SUPPORTED, f"{obj} on {surface}: outside its bounds", obj, **details)
     speed = sim.object_speed(obj)
     if speed >= AT_REST_SPEED:

@@ -51,7 +51,8 @@ SPEC = BehaviourSpec("remove_nut", 2, 2, None, "tool", roles=("tool", "nut"),
 
 PRESS = 0.004  # [m] the seat is commanded this far past the nut's face: the float (12 mm) engages past 1 mm
 FOLLOW_POINTS = 4  # poses along the bolt axis the follow passes (IK solved for each in verification)
-RUN_OUT = 0.004  # [m] the follow goes this far past the thread's length
+RUN_OUT = PRESS + 0.006  # [m] the follow ends this far past the thread's length: the seat lets go of the freed nut
+CORRECT_EVERY = 25  # slices of 10 steps (0.5 s) between corrections of the follow from W_est
 TRIGGER_DEADLINE = 8.0  # [s] of pressing before the behaviour gives up (9 turns take about 3.3 s)
 CLEAR_OF_TIP = 0.005  # [m] a removed nut is at least this far past the bolt's tip, along its axis
 
@@ -87,9 +88,9 @@ class RemoveNut(Behaviour):
 
     def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
         arm, nut = member.arm, objects[1]
+        candidate = next(c for c in sets.load_set(objects[0], self.name, nut).candidates if c.id == member.candidate)
         return (
-            phases.ArmMotion.between(arm, member.q_pre, member.q_contact),
-            FollowNut(arm, nut, (member.q_contact, *member.q_via)),
+            SeatAndFollow(arm, objects[0], nut, candidate, (member.q_contact, *member.q_via)),
             phases.HandAction(arm, "trigger", model.TRIGGER_RETRACTED, 0.2),
             phases.ArmMotion.between(arm, member.q_via[-1], member.q_after),
         )
@@ -108,36 +109,64 @@ class RemoveNut(Behaviour):
 
 
 @dataclass(frozen=True)
-class FollowNut:
-    """Press the trigger and follow the nut as it rises, until its thread lets it go (or the deadline)."""
+class SeatAndFollow:
+    """Seat the socket on the nut, press the trigger and follow the nut as it rises until its thread lets it go.
+
+    At the pre-pose the seat and follow poses are solved again from W_est (the tool may have crept in
+    the hand on the way; the planned joint values serve if IK fails), the arm moves onto the seat,
+    and the trigger finger presses. The seat is then commanded along the bolt axis by the nut's rise
+    plus the float's compression beyond PRESS (read from the tool's float, as a wrist force sensor
+    would read the push), so that the socket keeps pressing the nut about as hard as it seated
+    however the arm lags; the deadline is TRIGGER_DEADLINE.
+    """
 
     arm: str
+    tool: str
     nut: str
-    qs: tuple[NDArray[np.float64], ...]  # the arm at the seat and at each follow pose along the bolt axis
+    candidate: Candidate
+    planned: tuple[NDArray[np.float64], ...]  # the arm at the seat and at each follow pose along the bolt axis
 
     def simulate(self, world: ModelWorld) -> None:
-        world.set_arm(self.arm, self.qs[-1])
+        world.set_arm(self.arm, self.planned[-1])
 
     def execute(self, world: PhysicalWorld) -> Iterator[None]:
         import numpy as np  # here, not at the top: `arms-bt check` imports this module and must not load NumPy
 
         sim = world.sim
-        info, thread = sim.scene.arms[self.arm], sim.mechanisms.threads[self.nut]
+        info, thread, drive = sim.scene.arms[self.arm], sim.mechanisms.threads[self.nut], sim.mechanisms.drives[self.tool]
         length = thread_length(sim.scene, self.nut)
         marks = np.array([length * k / FOLLOW_POINTS for k in range(FOLLOW_POINTS)] + [length + RUN_OUT])
-        qs = np.array(self.qs)
+        qs = self._targets(world, np.array(self.planned))
+        yield from phases.ArmMotion.between(self.arm, world.joint_values(self.arm), qs[0]).execute(world)
         start = thread.rise(sim.data)
         sim.data.ctrl[info.hand_ctrl("trigger")] = model.TRIGGER_EXTENDED
         t_end, k = sim.time + TRIGGER_DEADLINE, 0
         while sim.time < t_end and not thread.released:
-            rise = thread.rise(sim.data) - start
-            sim.data.ctrl[info.ctrl_adr] = [np.interp(rise, marks, qs[:, j]) for j in range(qs.shape[1])]
+            back = thread.rise(sim.data) - start + max(0.0, drive.alignment(sim.data)[2] - PRESS)
+            sim.data.ctrl[info.ctrl_adr] = [np.interp(back, marks, qs[:, j]) for j in range(qs.shape[1])]
             sim.step(10)
             k += 1
             if k % 5 == 0:
+                world.estimator.observe()
                 yield
+            if k % CORRECT_EVERY == 0:  # the seat and follow poses again from W_est, from the nut as it is now
+                qs, start = self._targets(world, qs), thread.rise(sim.data)
         sim.data.ctrl[info.ctrl_adr] = qs[-1]
         yield
+
+    def _targets(self, world: PhysicalWorld, fallback: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The arm at the seat and the follow poses, solved from W_est (``fallback`` where IK finds none)."""
+        import numpy as np
+
+        sim = world.sim
+        w = world.estimate()
+        # the candidate's roll is about the nut's frame as it lies on the bolt unturned: undo the turn it has made since
+        thread = sim.mechanisms.threads[self.nut]
+        turn = float(sim.data.qpos[thread.turn_qpos] - sim.model.qpos0[thread.turn_qpos])
+        w = w.with_object(self.nut, w.objects[self.nut] @ pose.make(np.zeros(3), pose.rot_z(-turn)))
+        poses = RemoveNut().poses(sim.scene, w, self.arm, (self.tool, self.nut), self.candidate)
+        fresh = world.resolve(self.arm, [poses.contact, *poses.via], world.joint_values(self.arm))
+        return np.array(fresh) if fresh is not None else fallback
 
 
 def _along(T: Mat4, axis: NDArray[np.float64], d: float) -> Mat4:
