@@ -32,3 +32,16 @@ def test_ik_reports_an_unreachable_pose(scene):
     r = ik.solve(far, scene.home, restarts=2)
     assert not r.success
     assert r.position_error > 0.5
+
+
+def test_ik_ignores_frozen_joints_just_past_their_range(scene):
+    """Fingers opened onto their stop read 0.050002 m from physics (MuJoCo's limits are soft): the other arm's IK still solves."""
+    ik = ArmIK(scene, "right")
+    target = ik.fk(scene.home + 0.2)
+    qpos = scene.model.qpos0.copy()
+    left, right = scene.arms["left"], scene.arms["right"]
+    qpos[left.finger_qpos_adr] = 0.050002  # past the upper limit 0.05
+    qpos[right.finger_qpos_adr] = -2e-6  # past the lower limit 0
+    r = ik.solve(target, scene.home, qpos)
+    assert r.success
+    assert np.linalg.norm(ik.fk(r.q, qpos)[:3, 3] - target[:3, 3]) < POSITION_TOL

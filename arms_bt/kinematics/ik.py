@@ -93,7 +93,10 @@ class ArmIK:
         return best
 
     def _descend(self, base: NDArray[np.float64], q0: NDArray[np.float64], T: Mat4, attempt: int) -> IKResult:
-        q = base.copy()
+        # Every joint into the range mink's limit enforces: a frozen one just past it (fingers opened onto their
+        # stop read 0.050002 m from physics, whose limits are soft) would make every QP step infeasible.
+        limit = self._limits[0]
+        q = np.clip(base, limit.lower, limit.upper)
         q[self.arm.qpos_adr] = np.clip(q0, self.arm.lower, self.arm.upper)
         cfg = self._config
         cfg.update(q)
