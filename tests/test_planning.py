@@ -73,3 +73,19 @@ def test_planner_reports_a_goal_in_collision(scene):
     checker = ArmCollisionChecker(scene, "left", qpos)
     r = JointPlanner(arm.lower, arm.upper).plan(checker.valid, scene.home, np.array([0.0, 1.9, 0.0, 0.3, 0.0, 0.0, 0.0]))
     assert not r.solved and r.reason == "goal in collision"
+
+
+def test_toppra_times_paths_of_a_few_microradians_to_a_few_radians():
+    """A re-grasp's pre-pose can lie 1.3 mrad from where the place retreated to (move_twice seed 21): still timed."""
+    regrasp = np.array([[0.35057, 1.0426, -0.00369, 1.50923, 0.00572, 0.58954, 0.34395],
+                        [0.35057, 1.04302, -0.00369, 1.50792, 0.00572, 0.59065, 0.34395]])
+    rng = np.random.default_rng(2)
+    paths = [regrasp] + [np.cumsum(rng.normal(0.0, size, (3, 7)), axis=0) for size in (1e-6, 1e-5, 1e-4, 1e-3, 0.1, 1.0)]
+    durations = []
+    for path in paths:
+        traj = time_path(path, 0.002)
+        assert np.allclose(traj.q[0], path[0]) and np.allclose(traj.q[-1], path[-1])
+        v = np.diff(traj.q, axis=0) / traj.dt
+        assert np.abs(v).max() < VELOCITY_LIMIT * 1.05
+        durations.append(traj.dt * (len(traj.q) - 1))
+    assert durations[1:] == sorted(durations[1:])  # longer paths take longer

@@ -57,7 +57,8 @@ def time_path(
     if len(dense) < 2:
         return Trajectory(dt, path[:1].copy())
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
-    s /= s[-1]
+    # s is arc length, not normalised to [0, 1]: for a path of a milliradian, ds/dt would be ~1000 times the
+    # joint speed and toppra's LPs ill-conditioned ("not controllable": no timing for a re-grasp's 1.3 mrad move)
     spline = ta.SplineInterpolator(s, dense)
     dof = dense.shape[1]
     vlim = np.column_stack([-np.full(dof, vmax), np.full(dof, vmax)])
