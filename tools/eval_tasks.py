@@ -2,9 +2,10 @@
 
     python tools/eval_tasks.py tasks/move_twice.task tasks/linked_three.task [--seeds 0-49] [--noise 0.003] [--jobs 2]
 
-Each run is ``arms-bt run FILE --seed S --noise N``, done in-process; a seed's
-outcome does not depend on --jobs (every run seeds its own simulation,
-estimator and planners). Prints one line per run (a failure with its reason)
+Each run is ``arms-bt run FILE --seed S --noise N`` in a fresh interpreter
+(a process per run: OMPL takes its seed once per process, so a run that
+follows another in the same process can differ from the command line's), so
+a seed's outcome here is the command line's, whatever --jobs is. Prints one line per run (a failure with its reason)
 and, per file, ``K of N seeds succeeded`` with the failing seeds. Exits 1 if
 any run failed.
 """
@@ -12,6 +13,7 @@ any run failed.
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -43,7 +45,8 @@ def main() -> int:
     a, b = (int(x) for x in args.seeds.split("-"))
     jobs = [(path, seed, args.noise) for path in args.tasks for seed in range(a, b + 1)]
     failed: dict[Path, list[int]] = {path: [] for path in args.tasks}
-    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+    spawn = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs), mp_context=spawn, max_tasks_per_child=1) as pool:
         for path, seed, why in pool.map(run_one, jobs):
             print(f"{path.name} seed {seed:2d}: {'success' if why is None else 'failure: ' + why}", flush=True)
             if why is not None:
