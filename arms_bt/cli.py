@@ -1,4 +1,4 @@
-"""The command line: arms-bt check | fmt | render | verify | run.
+"""The command line: arms-bt check | fmt | render | verify | run | eval.
 
 Exit codes: 0 success; 1 the task failed or cannot be verified (``fmt
 --check``: a file is not formatted); 2 bad input; 3 an internal error (one
@@ -78,6 +78,9 @@ def _parser() -> argparse.ArgumentParser:
         if name == "run":
             s.add_argument("--realtime", action="store_true", help="execute no faster than real time (to watch it live)")
     render_command.add_parser(sub)
+    from arms_bt.evaluation.arguments import add_parser as add_eval
+
+    add_eval(sub)
     return p
 
 
@@ -187,6 +190,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return run_fmt(args.files, args.check)
         if args.command == "render":
             return render_command.run(args)
+        if args.command == "eval":
+            from arms_bt.evaluation.command import run as run_eval
+
+            return run_eval(args)
         return _session(args)
     except InputError as exc:
         _print_input_error(exc)

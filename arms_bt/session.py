@@ -27,6 +27,7 @@ if TYPE_CHECKING:
     from arms_bt.executive.plan import BehStep, Plan
     from arms_bt.executive.tree import TaskRoot
     from arms_bt.observe.recording import Recorder
+    from arms_bt.scene.model import SceneModel
 
 
 @dataclass(frozen=True)
@@ -61,8 +62,9 @@ def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
 class Session:
     """Holds what a verify or run builds, so that an interrupt can still report."""
 
-    def __init__(self, request: Request, command: str) -> None:
+    def __init__(self, request: Request, command: str, scenes: dict[Path, SceneModel] | None = None) -> None:
         self.request = request
+        self.scenes = scenes  # a long-lived worker's cache: each scene loaded once, shared by its sessions
         _, self.task, self.scene_path = load_task(request.path, request.task)
         self.report = Report(self.task.name.text, str(request.path), command, request.seed, request.noise)
         self.sim: Simulation | None = None  # set by verify(); the CLI holds its arms on an interrupt
@@ -79,7 +81,11 @@ class Session:
 
         t0 = time.perf_counter()
         root = compile_task(self.task)
-        scene = SceneModel(self.scene_path)
+        scene = self.scenes.get(self.scene_path) if self.scenes is not None else None
+        if scene is None:
+            scene = SceneModel(self.scene_path)
+            if self.scenes is not None:
+                self.scenes[self.scene_path] = scene
         self.sim = sim = Simulation(scene, self.request.seed)
         self.estimator = Estimator(sim, self.request.noise, self.request.seed)
         self.ctx = PlanningContext(scene, self.request.seed)

@@ -3,8 +3,8 @@
 Planning is bounded by work first (a cap on validity checks, so that the same
 query gives the same answer on any machine) and by wall time only as an outer
 guard, as the task language's determinism rule asks. OMPL's random generator
-is seeded once per process (``seed_planning``); the same sequence of queries
-then gives the same paths.
+is re-seeded per session (``seed_planning``); the same sequence of queries
+then gives the same paths, whatever ran before in the process.
 """
 
 from __future__ import annotations
@@ -24,15 +24,17 @@ DEFAULT_TIMEOUT = 2.0  # [s] outer wall-clock guard
 RESOLUTION = 0.05  # [rad] validity-check spacing while planning (about MoveIt's default share of the extent)
 FINE_RESOLUTION = 0.01  # [rad] the final path is re-checked at this spacing before it is returned
 
-_seeded: list[int] = []
-
-
 def seed_planning(seed: int) -> None:
-    """Seed OMPL once per process; later calls with another seed are ignored by OMPL."""
+    """Re-seed OMPL's generators, on every call, so that a query's paths depend on this seed alone.
+
+    ``ou.RNG.setSeed`` logs an error once generators exist but still re-seeds
+    OMPL's seed generator, from which every generator made afterwards draws
+    its seed; each query builds a new SimpleSetup, so it plans as in a fresh
+    process. The log line is silenced around the call.
+    """
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    ou.RNG.setSeed(int(seed) + 1)  # OMPL reserves 0 for "not seeded"
     ou.setLogLevel(ou.LogLevel.LOG_ERROR)
-    if not _seeded:
-        ou.RNG.setSeed(int(seed) + 1)  # OMPL reserves 0 for "not seeded"
-        _seeded.append(seed)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,112 @@
+"""``arms-bt eval``: success rates over many seeds, resumable, on a local pool or Ray.
+
+    arms-bt eval FILE... [--task NAME] --seeds 0-999 [--noise 0,0.003,0.01] --out DIR
+                 [--workers N] [--backend local|ray] [--ray-address ADDRESS] [--timeout SECONDS]
+
+DIR holds results.jsonl (one row per job, appended and fsynced as each ends),
+results.parquet, summary.md and the plots. Running the same command again
+runs only the jobs that have no row yet.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from arms_bt.errors import InputError
+from arms_bt.evaluation.arguments import DEFAULT_TIMEOUT
+from arms_bt.evaluation.jobs import Job, make_jobs, parse_noises, parse_seeds
+from arms_bt.evaluation.pool import Hook, LocalPool
+from arms_bt.evaluation.progress import Progress
+from arms_bt.evaluation.store import ResultStore
+from arms_bt.evaluation.summary import groups, markdown
+
+SUMMARY = "summary.md"
+
+
+@dataclass(frozen=True)
+class Outcome:
+    rows: list[dict[str, Any]]  # one per job of this eval that has finished (now or before), in job order
+    ran: int  # jobs run by this call
+    skipped: int  # jobs found done already
+    interrupted: bool
+    wall: float  # [s] running the jobs (workers' start-up included)
+
+
+def evaluate(jobs: Sequence[Job], out: Path, *, workers: int | None = None, backend: str = "local",
+             ray_address: str | None = None, job_timeout: float = DEFAULT_TIMEOUT, before_job: Hook | None = None,
+             progress: bool = True) -> Outcome:
+    """Run the jobs that DIR has no row for; write the table, Parquet, summary and plots. The Python API of eval.
+
+    ``before_job`` (local backend only) runs in the worker before each job: a hook for tests that crash or hang it.
+    A KeyboardInterrupt stops the workers; the outputs are still written, and the Outcome says ``interrupted``.
+    """
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers must be 1 or more, not {workers}")
+    if not job_timeout > 0:
+        raise InputError(f"--timeout must be more than 0, not {job_timeout:g}")
+    store = ResultStore(out)
+    todo = [j for j in jobs if j.key not in store]
+    bar = Progress(len(todo), len(jobs) - len(todo)) if progress else None
+    interrupted = False
+    t0 = time.perf_counter()
+
+    def on_row(row: dict[str, Any]) -> None:
+        store.append(row)
+        if bar is not None:
+            bar.update(row)
+
+    try:
+        if todo:
+            if backend == "ray":
+                from arms_bt.evaluation.ray_backend import RayPool
+
+                RayPool(workers, job_timeout, ray_address).run(todo, on_row)
+            else:
+                LocalPool(workers or os.cpu_count() or 1, job_timeout, before_job).run(todo, on_row)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        wall = time.perf_counter() - t0
+        if bar is not None:
+            bar.close()
+        store.close()
+    rows = [store.rows[j.key] for j in jobs if j.key in store]
+    outcome = Outcome(rows, len(rows) - (len(jobs) - len(todo)), len(jobs) - len(todo), interrupted, wall)
+    write_outputs(store, outcome, out, len(jobs))
+    return outcome
+
+
+def write_outputs(store: ResultStore, outcome: Outcome, out: Path, total: int) -> str:
+    from arms_bt.evaluation.plots import write_plots
+
+    gs = groups(outcome.rows)
+    state = "interrupted" if outcome.interrupted else "finished"
+    text = markdown(gs, f"arms-bt eval: {len(outcome.rows)} of {total} jobs {state}")
+    (out / SUMMARY).write_text(text, encoding="utf-8")
+    store.write_parquet()
+    write_plots(outcome.rows, gs, out)
+    return text
+
+
+def run(args: argparse.Namespace) -> int:
+    """The CLI's eval: exit 0 when every job ran, 130 when interrupted (InputError goes to the caller)."""
+    jobs = make_jobs(list(args.files), args.task, parse_seeds(args.seeds), parse_noises(args.noise))
+    if args.ray_address is not None and args.backend != "ray":
+        raise InputError("--ray-address needs --backend ray")
+    outcome = evaluate(jobs, args.out, workers=args.workers, backend=args.backend, ray_address=args.ray_address,
+                       job_timeout=args.timeout)
+    print((args.out / SUMMARY).read_text(encoding="utf-8"), end="")
+    rate = outcome.ran / outcome.wall if outcome.wall > 0 and outcome.ran else 0.0
+    print(f"{outcome.ran} job(s) run in {outcome.wall:.1f} s ({rate:.2f} jobs/s), {outcome.skipped} already done; "
+          f"results in {args.out}", file=sys.stderr)
+    if outcome.interrupted:
+        print("arms-bt: interrupted; every finished job's row is kept: run the same command to go on", file=sys.stderr)
+        return 130
+    return 0

@@ -1,0 +1,96 @@
+"""The jobs of an evaluation and the key that says whether one is already done.
+
+A job is one ``arms-bt run`` session: a task of a file, a seed, a noise and a
+perturbation (always ``None`` until perturbations exist; the field is part of
+the row and of the key so that adding them later keeps old results apart).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+from arms_bt import __version__
+from arms_bt.errors import InputError
+
+MAX_JOBS = 10_000_000
+
+
+@dataclass(frozen=True)
+class Job:
+    path: str  # absolute path of the task file, as workers open it
+    file: str  # the path as the user wrote it (shown in rows and summaries)
+    file_hash: str  # sha256 of the file's content
+    task: str
+    seed: int
+    noise: float
+    perturbation: str | None = None
+
+    @property
+    def key(self) -> str:
+        """Content hash of the file, task, seed, noise, perturbation and arms-bt's version."""
+        text = json.dumps([self.file_hash, self.task, self.seed, self.noise, self.perturbation, __version__])
+        return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``0-999``, ``3,7,3`` or a mix (``0-9,20``): the seeds in the given order, repeats dropped."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        lo, sep, hi = part.partition("-")
+        try:
+            a = int(lo)
+            b = int(hi) if sep else a
+        except ValueError:
+            raise InputError(f"--seeds: not a seed or a range A-B: {part!r}") from None
+        if a < 0 or b < a:
+            raise InputError(f"--seeds: {part!r} must be N or A-B with 0 <= A <= B")
+        if len(seeds) + b - a + 1 > MAX_JOBS:
+            raise InputError(f"--seeds: more than {MAX_JOBS} seeds")
+        seeds.extend(range(a, b + 1))
+    return list(dict.fromkeys(seeds))
+
+
+def parse_noises(text: str) -> list[float]:
+    """``0,0.003,0.01``: estimator noise levels [m], in the given order, repeats dropped."""
+    noises: list[float] = []
+    for part in text.split(","):
+        try:
+            value = float(part)
+        except ValueError:
+            raise InputError(f"--noise: not a number: {part.strip()!r}") from None
+        if not value >= 0 or value == float("inf"):
+            raise InputError(f"--noise: must be 0 or more: {part.strip()!r}")
+        noises.append(value)
+    return list(dict.fromkeys(noises))
+
+
+def file_hash(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def make_jobs(files: list[Path], task: str | None, seeds: list[int], noises: list[float]) -> list[Job]:
+    """Every (file, task, noise, seed): with no ``task``, each task of each file; InputError for a bad file."""
+    from arms_bt.dsl.checker import check_file
+    from arms_bt.session import load_task
+
+    jobs: list[Job] = []
+    for path in files:
+        if not path.is_file():
+            raise InputError(f"{path}: no such file")
+        digest = file_hash(path)
+        if task is not None:
+            load_task(path, task)  # InputError for a bad file or a missing task
+            names = [task]
+        else:
+            result = check_file(path)
+            if not result.ok or result.program is None:
+                raise InputError(f"{path}: {len(result.diagnostics)} error(s)", diagnostics=result.diagnostics)
+            names = [t.name.text for t in result.program.tasks]
+        for name in names:
+            for noise in noises:
+                jobs.extend(Job(str(path.resolve()), str(path), digest, name, seed, noise) for seed in seeds)
+    return list({j.key: j for j in jobs}.values())

@@ -1,0 +1,57 @@
+"""PNG plots of an eval (matplotlib, imported only here): success against noise, verify times, failure reasons."""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from arms_bt.evaluation.summary import Group, failure_label
+
+PLOTS = ("success_vs_noise.png", "verify_times.png", "failure_reasons.png")
+
+
+def write_plots(rows: Sequence[dict[str, Any]], gs: Sequence[Group], folder: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, no display
+    import matplotlib.pyplot as plt
+
+    out = [folder / name for name in PLOTS]
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for file, task in dict.fromkeys((g.file, g.task) for g in gs):
+        mine = [g for g in gs if (g.file, g.task) == (file, task)]
+        x = [g.noise * 1000 for g in mine]
+        y = [g.rate for g in mine]
+        err = [[g.rate - g.low for g in mine], [g.high - g.rate for g in mine]]
+        ax.errorbar(x, y, yerr=err, marker="o", capsize=4, label=task)
+    ax.set(xlabel="estimator noise [mm]", ylabel="success rate (95% Wilson interval)", ylim=(-0.02, 1.02))
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out[0], dpi=100)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for file, task, noise in dict.fromkeys((r["file"], r["task"], r["noise"]) for r in rows):
+        times = [r["verify_time"] for r in rows if (r["file"], r["task"], r["noise"]) == (file, task, noise) and r["verify_time"] is not None]
+        if times:
+            ax.hist(times, bins=30, alpha=0.5, label=f"{task}, noise {noise * 1000:g} mm")
+    ax.set(xlabel="verify time [s]", ylabel="jobs")
+    if ax.has_data():
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(out[1], dpi=100)
+    plt.close(fig)
+
+    reasons = Counter(failure_label(r) for r in rows if r["status"] != "success").most_common(10)
+    fig, ax = plt.subplots(figsize=(8, 1.5 + 0.4 * max(1, len(reasons))))
+    labels = [label if len(label) <= 70 else label[:67] + "..." for label, _ in reasons][::-1]
+    ax.barh(labels, [c for _, c in reasons][::-1])
+    ax.set(xlabel="jobs", title="failure reasons" if reasons else "failure reasons: none")
+    fig.tight_layout()
+    fig.savefig(out[2], dpi=100)
+    plt.close(fig)
+    return out

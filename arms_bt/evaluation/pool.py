@@ -1,0 +1,160 @@
+"""The local backend: long-lived worker processes, each running one job at a time.
+
+Each worker is a spawned process that imports the session's modules once,
+keeps its loaded scenes, and runs the jobs it is sent. The parent guards
+every job with a wall-clock limit: a worker that hangs is killed, one that
+dies (a segfault in a native library) is noticed by its process sentinel;
+either way the job is recorded as an error and a new worker takes the slot.
+Workers ignore SIGINT, so that Ctrl-C reaches the parent only, which stops
+them and keeps every row already written.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import signal
+import time
+from collections import deque
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
+from multiprocessing.process import BaseProcess
+from typing import Any
+
+from arms_bt.errors import InternalError
+from arms_bt.evaluation.jobs import Job
+from arms_bt.evaluation.runner import error_row, run_job, warm_up
+
+Row = dict[str, Any]
+Hook = Callable[[Job], None]  # test-only: called in the worker before each job (e.g. to crash it)
+
+
+def _worker_main(conn: Connection, before_job: Hook | None) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    warm_up()
+    conn.send(("ready", os.getpid()))
+    scenes: dict[Any, Any] = {}
+    while True:
+        try:
+            job = conn.recv()
+        except EOFError:
+            return
+        if job is None:
+            return
+        if before_job is not None:
+            before_job(job)
+        conn.send(run_job(job, scenes))
+
+
+def signal_text(exitcode: int | None) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            return f"killed by {signal.Signals(-exitcode).name}"
+        except ValueError:
+            return f"killed by signal {-exitcode}"
+    return f"exited with status {exitcode}"
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Children inherit an ignored SIGINT through exec, so a Ctrl-C during their start-up cannot hit them."""
+    try:
+        old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+@dataclass
+class _Slot:
+    proc: BaseProcess
+    conn: Connection
+    ready: bool = False
+    job: Job | None = None
+    started: float = 0.0
+
+
+class LocalPool:
+    """``workers`` processes; ``job_timeout`` [s] of wall time per job before its worker is killed."""
+
+    def __init__(self, workers: int, job_timeout: float, before_job: Hook | None = None) -> None:
+        self.workers, self.job_timeout, self.before_job = workers, job_timeout, before_job
+        self._mp = multiprocessing.get_context("spawn")
+
+    def _start(self) -> _Slot:
+        parent, child = self._mp.Pipe()
+        proc = self._mp.Process(target=_worker_main, args=(child, self.before_job), daemon=True, name="arms-bt-eval-worker")
+        with _sigint_ignored():
+            proc.start()
+        child.close()
+        return _Slot(proc, parent)
+
+    @staticmethod
+    def _stop(slot: _Slot, kill: bool) -> None:
+        if kill and slot.proc.is_alive():
+            slot.proc.kill()
+        slot.proc.join(timeout=5)
+        if slot.proc.is_alive():
+            slot.proc.kill()
+            slot.proc.join()
+        slot.conn.close()
+
+    def run(self, jobs: Sequence[Job], on_row: Callable[[Row], None]) -> None:
+        pending = deque(jobs)
+        slots = [self._start() for _ in range(min(self.workers, len(pending)))]
+        try:
+            while pending or any(s.job is not None for s in slots):
+                for s in slots:
+                    if s.ready and s.job is None and pending:
+                        s.job, s.started = pending.popleft(), time.monotonic()
+                        try:
+                            s.conn.send(s.job)
+                        except OSError:  # died while idle: the sentinel below notices; the job goes back
+                            pending.appendleft(s.job)
+                            s.job = None
+                busy = [s.started + self.job_timeout for s in slots if s.job is not None]
+                timeout = max(0.0, min(busy) - time.monotonic()) if busy else None
+                ready = set(wait([s.conn for s in slots] + [s.proc.sentinel for s in slots], timeout))
+                for i, s in enumerate(slots):
+                    slots[i] = self._service(s, ready, on_row)
+        finally:
+            for s in slots:
+                with contextlib.suppress(OSError):
+                    s.conn.send(None)
+            for s in slots:
+                self._stop(s, kill=s.job is not None)
+
+    def _service(self, s: _Slot, ready: set[Any], on_row: Callable[[Row], None]) -> _Slot:
+        """Take a slot's message, or replace a worker that died or ran past its job's guard; the slot to keep."""
+        if s.conn in ready:
+            try:
+                message = s.conn.recv()
+            except (EOFError, OSError):
+                message = None
+            if isinstance(message, tuple):
+                s.ready = True
+                return s
+            if isinstance(message, dict) and s.job is not None:
+                s.job = None
+                on_row(message)
+                return s
+        dead = s.proc.sentinel in ready or not s.proc.is_alive()
+        overdue = s.job is not None and time.monotonic() - s.started > self.job_timeout
+        if not dead and not overdue:
+            return s
+        if dead and not s.ready:
+            self._stop(s, kill=True)
+            raise InternalError(f"an eval worker failed to start ({signal_text(s.proc.exitcode)})")
+        job, elapsed = s.job, round(time.monotonic() - s.started, 4)
+        s.job = None
+        self._stop(s, kill=True)
+        if job is not None:
+            why = f"worker {signal_text(s.proc.exitcode)}" if dead else f"timed out after {self.job_timeout:g} s (worker killed)"
+            on_row(error_row(job, why, elapsed))
+        return self._start()

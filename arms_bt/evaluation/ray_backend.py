@@ -1,0 +1,88 @@
+"""The Ray backend: the same jobs and rows as the local pool, run by Ray actors on this machine or a cluster.
+
+Each actor is a long-lived worker (one CPU) that keeps its loaded scenes, as
+a local worker does. ``ray.init()`` starts a local Ray unless one is already
+initialised (a test's, a driver's) or ``address`` names a cluster (``auto``
+or ``ray://HOST:10001``). Every node needs arms-bt installed and the task
+files at the same absolute paths; a worker that reads a different file
+records the job as an error instead of running it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from arms_bt.errors import InputError
+from arms_bt.evaluation.jobs import Job
+from arms_bt.evaluation.runner import error_row
+
+Row = dict[str, Any]
+
+
+class _Worker:
+    def __init__(self) -> None:
+        from arms_bt.evaluation.runner import warm_up
+
+        warm_up()
+        self.scenes: dict[Any, Any] = {}
+
+    def run(self, job: Job) -> Row:
+        from arms_bt.evaluation.runner import run_job
+
+        return run_job(job, self.scenes)
+
+
+class RayPool:
+    def __init__(self, workers: int | None, job_timeout: float, address: str | None = None) -> None:
+        try:
+            import ray
+        except ImportError:
+            raise InputError("--backend ray needs Ray: pip install 'arms-bt[ray]'") from None
+        self.ray = ray
+        if not ray.is_initialized():
+            try:
+                ray.init(address=address, include_dashboard=False, log_to_driver=False)
+            except (ConnectionError, ValueError, RuntimeError) as exc:
+                raise InputError(f"--ray-address {address}: cannot connect: {str(exc).splitlines()[0]}") from None
+        self.workers = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
+        self.job_timeout = job_timeout
+        self.actor_class = ray.remote(num_cpus=1, max_restarts=0)(_Worker)
+
+    def run(self, jobs: Sequence[Job], on_row: Callable[[Row], None]) -> None:
+        ray = self.ray
+        pending = deque(jobs)
+        idle = [self.actor_class.remote() for _ in range(min(self.workers, len(pending)))]
+        running: dict[Any, tuple[Any, Job, float]] = {}  # object ref -> (actor, job, started)
+        try:
+            while pending or running:
+                while idle and pending:
+                    actor, job = idle.pop(), pending.popleft()
+                    running[actor.run.remote(job)] = (actor, job, time.monotonic())
+                deadline = min(started for _, _, started in running.values()) + self.job_timeout
+                done, _ = ray.wait(list(running), num_returns=1, timeout=max(0.0, deadline - time.monotonic()))
+                for ref in done:
+                    actor, job, started = running.pop(ref)
+                    try:
+                        on_row(ray.get(ref))
+                        idle.append(actor)
+                    except ray.exceptions.RayActorError as exc:
+                        on_row(error_row(job, f"worker died: {type(exc).__name__}", round(time.monotonic() - started, 4)))
+                        idle.append(self.actor_class.remote())
+                    except ray.exceptions.RayError as exc:
+                        on_row(error_row(job, f"ray: {type(exc).__name__}", round(time.monotonic() - started, 4)))
+                        idle.append(actor)
+                now = time.monotonic()
+                for ref, (actor, job, started) in list(running.items()):
+                    if now - started > self.job_timeout:
+                        del running[ref]
+                        ray.kill(actor)
+                        on_row(error_row(job, f"timed out after {self.job_timeout:g} s (worker killed)", round(now - started, 4)))
+                        idle.append(self.actor_class.remote())
+        finally:
+            for actor, _, _ in running.values():
+                ray.kill(actor)
+            for actor in idle:
+                ray.kill(actor)
