@@ -8,6 +8,7 @@ job, and the session re-seeds every generator it uses, OMPL's included
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from dataclasses import asdict
@@ -30,7 +31,8 @@ ROW_FIELDS = ("key", "file", "file_hash", "task", "seed", "noise", "perturbation
 
 
 def _ordered(row: dict[str, Any]) -> dict[str, Any]:
-    return {k: row[k] for k in ROW_FIELDS}
+    """The row's fields in table order, as JSON gives them back (lists, not tuples), so rows in memory equal rows read back."""
+    return json.loads(json.dumps({k: row[k] for k in ROW_FIELDS}))
 
 
 def comparable_row(row: dict[str, Any]) -> dict[str, Any]:
