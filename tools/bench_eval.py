@@ -1,0 +1,92 @@
+"""Throughput of `arms-bt eval` beside its baselines, measured in the same run.
+
+    python tools/bench_eval.py [--seeds 100] [--noise 0.003] [--no-ray]
+
+Each figure is the whole command's wall time (interpreter start, workers'
+start-up, summary and plots included), as a user sees it:
+  1. a loop of `arms-bt run` processes, one per seed (the old tools/eval_pick_place.py way): the baseline;
+  2. `arms-bt eval --workers 1`, against 1 (target >= 2.5x);
+  3. `arms-bt eval --workers 2`, against 2 (target >= 1.8x);
+  4. `arms-bt eval --backend ray` (a local Ray, all CPUs), against 3;
+  5. per-job overhead of eval beyond the sessions' own verify + execute time, from 2's rows (target <= 5%).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TASK = ROOT / "tasks" / "pick_place.task"
+sys.path.insert(0, str(ROOT))
+
+from arms_bt.evaluation.runner import comparable_row  # noqa: E402
+
+
+def _arms_bt(*args: str) -> tuple[float, subprocess.CompletedProcess]:
+    t0 = time.perf_counter()
+    p = subprocess.run([sys.executable, "-m", "arms_bt.cli", *args], capture_output=True, text=True, cwd=ROOT)
+    return time.perf_counter() - t0, p
+
+
+def loop_of_runs(n: int, noise: float, tmp: Path) -> tuple[float, int]:
+    t0, ok = time.perf_counter(), 0
+    for seed in range(n):
+        _, p = _arms_bt("run", str(TASK), "--seed", str(seed), "--noise", str(noise), "--report", str(tmp / "r.json"))
+        ok += p.returncode == 0
+    return time.perf_counter() - t0, ok
+
+
+def eval_command(n: int, noise: float, out: Path, *extra: str) -> tuple[float, float, list[dict]]:
+    """(whole command [s], the jobs' part as eval reports it [s], rows)."""
+    wall, p = _arms_bt("eval", str(TASK), "--seeds", f"0-{n - 1}", "--noise", str(noise), "--out", str(out), *extra)
+    if p.returncode != 0:
+        raise SystemExit(f"arms-bt eval {' '.join(extra)} failed ({p.returncode}): {p.stderr[-2000:]}")
+    jobs_wall = float(re.search(r"job\(s\) run in ([0-9.]+) s", p.stderr).group(1))  # type: ignore[union-attr]
+    rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    return wall, jobs_wall, rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=100, help="seeds 0..N-1 (default 100)")
+    ap.add_argument("--noise", type=float, default=0.003)
+    ap.add_argument("--no-ray", action="store_true", help="skip the Ray figure")
+    args = ap.parse_args()
+    n = args.seeds
+    print(f"arms-bt eval, {n} pick_place seeds, noise {args.noise:g} m, {os.cpu_count()} CPUs, "
+          f"load average {os.getloadavg()[0]:.1f} at the start")
+    with tempfile.TemporaryDirectory() as tmp:
+        t = Path(tmp)
+        loop, loop_ok = loop_of_runs(n, args.noise, t)
+        print(f"  loop of {n} `arms-bt run` processes: {loop:6.1f} s  {n / loop:5.2f} jobs/s  ({loop_ok} succeeded)")
+        one, one_jobs, rows1 = eval_command(n, args.noise, t / "w1", "--workers", "1")
+        ok1 = sum(r["status"] == "success" for r in rows1)
+        print(f"  arms-bt eval --workers 1:          {one:6.1f} s  {n / one:5.2f} jobs/s  ({ok1} succeeded)  "
+              f"ratio to the loop {loop / one:.2f}x (target >= 2.5x)")
+        two, _, rows2 = eval_command(n, args.noise, t / "w2", "--workers", "2")
+        print(f"  arms-bt eval --workers 2:          {two:6.1f} s  {n / two:5.2f} jobs/s  ratio to 1 worker {one / two:.2f}x "
+              f"(target >= 1.8x)")
+        if not args.no_ray:
+            ray, _, rows_ray = eval_command(n, args.noise, t / "ray", "--backend", "ray")
+            by_key = {r["key"]: comparable_row(r) for r in rows_ray}
+            identical = len(by_key) == n and all(by_key.get(r["key"]) == comparable_row(r) for r in rows1)
+            print(f"  arms-bt eval --backend ray (local, {os.cpu_count()} CPUs): {ray:6.1f} s  {n / ray:5.2f} jobs/s  "
+                  f"ratio to the local pool of 2 {two / ray:.2f}x; rows identical to the local pool's, timings aside: {identical}")
+        session = sum(r["verify_time"] + r["execute_time"] for r in rows1 if r["verify_time"] is not None)
+        in_job = sum(r["job_time"] for r in rows1)
+        print(f"  per-job overhead, 1 worker: the sessions' verify + execute {session:.1f} s; whole sessions in the worker "
+              f"{in_job:.1f} s (+{(in_job / session - 1) * 100:.1f}%: task load, final settle and check); jobs' part of eval "
+              f"{one_jobs:.1f} s (+{(one_jobs / session - 1) * 100:.1f}%, worker start-up included: target <= 5%); "
+              f"whole command {one:.1f} s (+{(one / session - 1) * 100:.1f}%)")
+
+
+if __name__ == "__main__":
+    main()
