@@ -234,6 +234,9 @@ def test_wilson_interval_matches_known_values():
     low, high = wilson(8, 10)
     assert (low, high) == (pytest.approx(0.4902, abs=1e-4), pytest.approx(0.9433, abs=1e-4))
     assert wilson(0, 0) == (0.0, 1.0)
+    for n in (1, 6, 10, 100, 1000):  # exact at the ends, the rate always inside
+        assert wilson(n, n)[1] == 1.0 and wilson(0, n)[0] == 0.0
+        assert all(lo <= k / n <= hi for k in range(n + 1) for lo, hi in [wilson(k, n)])
 
 
 def test_store_drops_a_torn_last_line_and_keeps_the_rest(tmp_path):

@@ -44,14 +44,15 @@ def loop_of_runs(n: int, noise: float, tmp: Path) -> tuple[float, int]:
     return time.perf_counter() - t0, ok
 
 
-def eval_command(n: int, noise: float, out: Path, *extra: str) -> tuple[float, float, list[dict]]:
-    """(whole command [s], the jobs' part as eval reports it [s], rows)."""
+def eval_command(n: int, noise: float, out: Path, *extra: str) -> tuple[float, float, float, float, list[dict]]:
+    """(whole command, the jobs' part as eval reports it, of that the workers' start-up, the last row's time [s]; rows)."""
     wall, p = _arms_bt("eval", str(TASK), "--seeds", f"0-{n - 1}", "--noise", str(noise), "--out", str(out), *extra)
     if p.returncode != 0:
         raise SystemExit(f"arms-bt eval {' '.join(extra)} failed ({p.returncode}): {p.stderr[-2000:]}")
-    jobs_wall = float(re.search(r"job\(s\) run in ([0-9.]+) s", p.stderr).group(1))  # type: ignore[union-attr]
+    m = re.search(r"job\(s\) run in ([0-9.]+) s \((?:([0-9.]+) s starting workers, )?last row at ([0-9.]+) s", p.stderr)
+    assert m is not None, p.stderr
     rows = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
-    return wall, jobs_wall, rows
+    return wall, float(m.group(1)), float(m.group(2) or 0.0), float(m.group(3)), rows
 
 
 def main() -> None:
@@ -67,25 +68,34 @@ def main() -> None:
         t = Path(tmp)
         loop, loop_ok = loop_of_runs(n, args.noise, t)
         print(f"  loop of {n} `arms-bt run` processes: {loop:6.1f} s  {n / loop:5.2f} jobs/s  ({loop_ok} succeeded)")
-        one, one_jobs, rows1 = eval_command(n, args.noise, t / "w1", "--workers", "1")
+        one, one_jobs, one_start, one_last, rows1 = eval_command(n, args.noise, t / "w1", "--workers", "1")
         ok1 = sum(r["status"] == "success" for r in rows1)
         print(f"  arms-bt eval --workers 1:          {one:6.1f} s  {n / one:5.2f} jobs/s  ({ok1} succeeded)  "
               f"ratio to the loop {loop / one:.2f}x (target >= 2.5x)")
-        two, _, rows2 = eval_command(n, args.noise, t / "w2", "--workers", "2")
+        two, _, _, _, rows2 = eval_command(n, args.noise, t / "w2", "--workers", "2")
+        by_key2 = {r["key"]: comparable_row(r) for r in rows2}
+        same2 = len(by_key2) == n and all(by_key2.get(r["key"]) == comparable_row(r) for r in rows1)
         print(f"  arms-bt eval --workers 2:          {two:6.1f} s  {n / two:5.2f} jobs/s  ratio to 1 worker {one / two:.2f}x "
-              f"(target >= 1.8x)")
+              f"(target >= 1.8x); rows identical to 1 worker's, timings aside: {same2}")
         if not args.no_ray:
-            ray, _, rows_ray = eval_command(n, args.noise, t / "ray", "--backend", "ray")
+            ray, _, _, _, rows_ray = eval_command(n, args.noise, t / "ray", "--backend", "ray")
             by_key = {r["key"]: comparable_row(r) for r in rows_ray}
             identical = len(by_key) == n and all(by_key.get(r["key"]) == comparable_row(r) for r in rows1)
             print(f"  arms-bt eval --backend ray (local, {os.cpu_count()} CPUs): {ray:6.1f} s  {n / ray:5.2f} jobs/s  "
-                  f"ratio to the local pool of 2 {two / ray:.2f}x; rows identical to the local pool's, timings aside: {identical}")
+                  f"ratio to the local pool of 2 {two / ray:.2f}x; rows identical to 1 worker's, timings aside: {identical}")
         session = sum(r["verify_time"] + r["execute_time"] for r in rows1 if r["verify_time"] is not None)
         in_job = sum(r["job_time"] for r in rows1)
-        print(f"  per-job overhead, 1 worker: the sessions' verify + execute {session:.1f} s; whole sessions in the worker "
-              f"{in_job:.1f} s (+{(in_job / session - 1) * 100:.1f}%: task load, final settle and check); jobs' part of eval "
-              f"{one_jobs:.1f} s (+{(one_jobs / session - 1) * 100:.1f}%, worker start-up included: target <= 5%); "
-              f"whole command {one:.1f} s (+{(one / session - 1) * 100:.1f}%)")
+        steady = one_last - one_start
+        print(f"  overhead beyond the sessions' own verify + execute, 1 worker, {n} jobs (target <= 5%):")
+        print(f"    verify + execute, summed over the rows   {session:6.1f} s")
+        print(f"    whole sessions in the worker              {in_job:6.1f} s  +{(in_job / session - 1) * 100:4.1f}%  "
+              "(task load, final settle and check: the session's own, as in arms-bt run)")
+        print(f"    first worker ready to the last row        {steady:6.1f} s  +{(steady / session - 1) * 100:4.1f}%  "
+              f"({(steady - in_job) / n * 1000:.1f} ms per job of eval's own: dispatch, row, fsync)")
+        print(f"    eval's jobs, workers' start and stop      {one_jobs:6.1f} s  +{(one_jobs / session - 1) * 100:4.1f}%  "
+              f"(start-up {one_start:.1f} s, once)")
+        print(f"    the whole command                         {one:6.1f} s  +{(one / session - 1) * 100:4.1f}%  "
+              "(interpreter, checking the file, summary, Parquet, plots)")
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from arms_bt.errors import InputError
 from arms_bt.evaluation.arguments import DEFAULT_TIMEOUT
@@ -26,6 +26,9 @@ from arms_bt.evaluation.pool import Hook, LocalPool
 from arms_bt.evaluation.progress import Progress
 from arms_bt.evaluation.store import ResultStore
 from arms_bt.evaluation.summary import groups, markdown
+
+if TYPE_CHECKING:
+    from arms_bt.evaluation.ray_backend import RayPool
 
 SUMMARY = "summary.md"
 
@@ -37,6 +40,8 @@ class Outcome:
     skipped: int  # jobs found done already
     interrupted: bool
     wall: float  # [s] running the jobs (workers' start-up included)
+    start_up: float | None  # [s] of that until the first worker was ready (local backend)
+    last_row: float  # [s] from the start until the last row came
 
 
 def evaluate(jobs: Sequence[Job], out: Path, *, workers: int | None = None, backend: str = "local",
@@ -46,6 +51,7 @@ def evaluate(jobs: Sequence[Job], out: Path, *, workers: int | None = None, back
 
     ``before_job`` (local backend only) runs in the worker before each job: a hook for tests that crash or hang it.
     A KeyboardInterrupt stops the workers; the outputs are still written, and the Outcome says ``interrupted``.
+    Local workers are spawned processes: a script that calls this needs the ``if __name__ == "__main__":`` guard.
     """
     if workers is not None and workers < 1:
         raise InputError(f"--workers must be 1 or more, not {workers}")
@@ -56,9 +62,12 @@ def evaluate(jobs: Sequence[Job], out: Path, *, workers: int | None = None, back
     bar = Progress(len(todo), len(jobs) - len(todo)) if progress else None
     interrupted = False
     t0 = time.perf_counter()
+    pool: LocalPool | RayPool | None = None
+    last_row = [0.0]
 
     def on_row(row: dict[str, Any]) -> None:
         store.append(row)
+        last_row[0] = time.perf_counter() - t0
         if bar is not None:
             bar.update(row)
 
@@ -67,9 +76,14 @@ def evaluate(jobs: Sequence[Job], out: Path, *, workers: int | None = None, back
             if backend == "ray":
                 from arms_bt.evaluation.ray_backend import RayPool
 
-                RayPool(workers, job_timeout, ray_address).run(todo, on_row)
+                pool = RayPool(workers, job_timeout, ray_address)
+                try:
+                    pool.run(todo, on_row)
+                finally:
+                    pool.close()
             else:
-                LocalPool(workers or os.cpu_count() or 1, job_timeout, before_job).run(todo, on_row)
+                pool = LocalPool(workers or os.cpu_count() or 1, job_timeout, before_job)
+                pool.run(todo, on_row)
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -78,7 +92,8 @@ def evaluate(jobs: Sequence[Job], out: Path, *, workers: int | None = None, back
             bar.close()
         store.close()
     rows = [store.rows[j.key] for j in jobs if j.key in store]
-    outcome = Outcome(rows, len(rows) - (len(jobs) - len(todo)), len(jobs) - len(todo), interrupted, wall)
+    outcome = Outcome(rows, len(rows) - (len(jobs) - len(todo)), len(jobs) - len(todo), interrupted, wall,
+                      pool.start_up if pool is not None else None, last_row[0])
     write_outputs(store, outcome, out, len(jobs))
     return outcome
 
@@ -104,8 +119,9 @@ def run(args: argparse.Namespace) -> int:
                        job_timeout=args.timeout)
     print((args.out / SUMMARY).read_text(encoding="utf-8"), end="")
     rate = outcome.ran / outcome.wall if outcome.wall > 0 and outcome.ran else 0.0
-    print(f"{outcome.ran} job(s) run in {outcome.wall:.1f} s ({rate:.2f} jobs/s), {outcome.skipped} already done; "
-          f"results in {args.out}", file=sys.stderr)
+    start = f"{outcome.start_up:.1f} s starting workers, " if outcome.start_up is not None else ""
+    print(f"{outcome.ran} job(s) run in {outcome.wall:.1f} s ({start}last row at {outcome.last_row:.1f} s; {rate:.2f} jobs/s), "
+          f"{outcome.skipped} already done; results in {args.out}", file=sys.stderr)
     if outcome.interrupted:
         print("arms-bt: interrupted; every finished job's row is kept: run the same command to go on", file=sys.stderr)
         return 130

@@ -25,7 +25,7 @@ def write_plots(rows: Sequence[dict[str, Any]], gs: Sequence[Group], folder: Pat
         mine = [g for g in gs if (g.file, g.task) == (file, task)]
         x = [g.noise * 1000 for g in mine]
         y = [g.rate for g in mine]
-        err = [[g.rate - g.low for g in mine], [g.high - g.rate for g in mine]]
+        err = [[max(0.0, g.rate - g.low) for g in mine], [max(0.0, g.high - g.rate) for g in mine]]
         ax.errorbar(x, y, yerr=err, marker="o", capsize=4, label=task)
     ax.set(xlabel="estimator noise [mm]", ylabel="success rate (95% Wilson interval)", ylim=(-0.02, 1.02))
     ax.legend()

@@ -40,9 +40,10 @@ def _worker_main(conn: Connection, before_job: Hook | None) -> None:
         try:
             job = conn.recv()
         except EOFError:
-            return
-        if job is None:
-            return
+            job = None
+        if job is None:  # done: every row is sent; skip the interpreter's slow tear-down of the native libraries
+            conn.close()
+            os._exit(0)
         if before_job is not None:
             before_job(job)
         conn.send(run_job(job, scenes))
@@ -106,6 +107,7 @@ class LocalPool:
     def __init__(self, workers: int, job_timeout: float, before_job: Hook | None = None) -> None:
         self.workers, self.job_timeout, self.before_job = workers, job_timeout, before_job
         self._mp = multiprocessing.get_context("spawn")
+        self.start_up: float | None = None  # [s] from run() to the first worker ready, once known
 
     def _start(self) -> _Slot:
         parent, child = self._mp.Pipe()
@@ -114,6 +116,17 @@ class LocalPool:
             proc.start()
         child.close()
         return _Slot(proc, parent)
+
+    @staticmethod
+    def _dispatch(slots: list[_Slot], pending: deque[Job]) -> None:
+        for s in slots:
+            if s.ready and s.job is None and pending:
+                s.job, s.started = pending.popleft(), time.monotonic()
+                try:
+                    s.conn.send(s.job)
+                except OSError:  # died while idle: its sentinel is noticed next; the job goes back
+                    pending.appendleft(s.job)
+                    s.job = None
 
     @staticmethod
     def _stop(slot: _Slot, kill: bool) -> None:
@@ -126,23 +139,23 @@ class LocalPool:
         slot.conn.close()
 
     def run(self, jobs: Sequence[Job], on_row: Callable[[Row], None]) -> None:
+        self._t0 = time.perf_counter()
         pending = deque(jobs)
         slots = [self._start() for _ in range(min(self.workers, len(pending)))]
         try:
             while pending or any(s.job is not None for s in slots):
-                for s in slots:
-                    if s.ready and s.job is None and pending:
-                        s.job, s.started = pending.popleft(), time.monotonic()
-                        try:
-                            s.conn.send(s.job)
-                        except OSError:  # died while idle: the sentinel below notices; the job goes back
-                            pending.appendleft(s.job)
-                            s.job = None
+                self._dispatch(slots, pending)
                 busy = [s.started + self.job_timeout for s in slots if s.job is not None]
                 timeout = max(0.0, min(busy) - time.monotonic()) if busy else None
                 ready = set(wait([s.conn for s in slots] + [s.proc.sentinel for s in slots], timeout))
-                for i, s in enumerate(slots):
-                    slots[i] = self._service(s, ready, on_row)
+                rows: list[Row] = []
+                try:
+                    for i, s in enumerate(slots):
+                        slots[i] = self._service(s, ready, rows.append)
+                    self._dispatch(slots, pending)  # the workers go on while the rows are written
+                finally:
+                    for row in rows:
+                        on_row(row)
         finally:
             for s in slots:
                 with contextlib.suppress(OSError):
@@ -159,6 +172,8 @@ class LocalPool:
                 message = None
             if isinstance(message, tuple):
                 s.ready = True
+                if self.start_up is None:
+                    self.start_up = time.perf_counter() - self._t0
                 return s
             if isinstance(message, dict) and s.job is not None:
                 s.job = None

@@ -43,7 +43,9 @@ class RayPool:
         except ImportError:
             raise InputError("--backend ray needs Ray: pip install 'arms-bt[ray]'") from None
         self.ray = ray
-        if not ray.is_initialized():
+        self.start_up: float | None = None  # not measured on Ray
+        self.started_ray = not ray.is_initialized()
+        if self.started_ray:
             try:
                 ray.init(address=address, include_dashboard=False, log_to_driver=False)
             except (ConnectionError, ValueError, RuntimeError) as exc:
@@ -51,6 +53,11 @@ class RayPool:
         self.workers = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
         self.job_timeout = job_timeout
         self.actor_class: Any = ray.remote(num_cpus=1, max_restarts=0, runtime_env={"env_vars": ONE_THREAD})(_Worker)
+
+    def close(self) -> None:
+        """Shut down the Ray that this pool started (not one that was running before)."""
+        if self.started_ray:
+            self.ray.shutdown()
 
     def run(self, jobs: Sequence[Job], on_row: Callable[[Row], None]) -> None:
         ray = self.ray
