@@ -14,11 +14,11 @@ class Progress:
         self.ok = self.failed = self.errors = 0
         self.t0 = time.monotonic()
         self.bar: Any = None
+        print(f"arms-bt eval: {total} job(s) to run, {done_before} already done", file=self.stream, flush=True)
         if self.stream.isatty():
             from tqdm import tqdm
 
             self.bar = tqdm(total=total, file=self.stream, unit="job", dynamic_ncols=True, smoothing=0.1)
-        print(f"arms-bt eval: {total} job(s) to run, {done_before} already done", file=self.stream, flush=True)
 
     def update(self, row: dict[str, Any]) -> None:
         self.done += 1
