@@ -57,12 +57,20 @@ def evaluate(jobs: Sequence[Job], out: Path, *, workers: int | None = None, back
         raise InputError(f"--workers must be 1 or more, not {workers}")
     if not job_timeout > 0:
         raise InputError(f"--timeout must be more than 0, not {job_timeout:g}")
+    if backend not in ("local", "ray"):
+        raise InputError(f"--backend must be local or ray, not {backend!r}")
     store = ResultStore(out)
     todo = [j for j in jobs if j.key not in store]
-    bar = Progress(len(todo), len(jobs) - len(todo)) if progress else None
-    interrupted = False
     t0 = time.perf_counter()
     pool: LocalPool | RayPool | None = None
+    if todo and backend == "ray":
+        from arms_bt.evaluation.ray_backend import RayPool
+
+        pool = RayPool(workers, job_timeout, ray_address)  # a bad address fails here, before anything is shown
+    elif todo:
+        pool = LocalPool(workers or os.cpu_count() or 1, job_timeout, before_job)
+    bar = Progress(len(todo), len(jobs) - len(todo)) if progress else None
+    interrupted = False
     last_row = [0.0]
 
     def on_row(row: dict[str, Any]) -> None:
@@ -72,22 +80,14 @@ def evaluate(jobs: Sequence[Job], out: Path, *, workers: int | None = None, back
             bar.update(row)
 
     try:
-        if todo:
-            if backend == "ray":
-                from arms_bt.evaluation.ray_backend import RayPool
-
-                pool = RayPool(workers, job_timeout, ray_address)
-                try:
-                    pool.run(todo, on_row)
-                finally:
-                    pool.close()
-            else:
-                pool = LocalPool(workers or os.cpu_count() or 1, job_timeout, before_job)
-                pool.run(todo, on_row)
+        if pool is not None:
+            pool.run(todo, on_row)
     except KeyboardInterrupt:
         interrupted = True
     finally:
         wall = time.perf_counter() - t0
+        if pool is not None:
+            pool.close()
         if bar is not None:
             bar.close()
         store.close()

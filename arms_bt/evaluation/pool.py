@@ -117,6 +117,9 @@ class LocalPool:
         child.close()
         return _Slot(proc, parent)
 
+    def close(self) -> None:
+        """Nothing to release: run() stops its workers itself."""
+
     @staticmethod
     def _dispatch(slots: list[_Slot], pending: deque[Job]) -> None:
         for s in slots:

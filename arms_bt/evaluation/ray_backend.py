@@ -47,7 +47,10 @@ class RayPool:
         self.started_ray = not ray.is_initialized()
         if self.started_ray:
             try:
-                ray.init(address=address, include_dashboard=False, log_to_driver=False)
+                if address is None:  # a local Ray for this eval alone
+                    ray.init(include_dashboard=False, log_to_driver=False)
+                else:
+                    ray.init(address=address, log_to_driver=False)
             except (ConnectionError, ValueError, RuntimeError) as exc:
                 raise InputError(f"--ray-address {address}: cannot connect: {str(exc).splitlines()[0]}") from None
         self.workers = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
