@@ -216,6 +216,8 @@ def test_seed_and_noise_lists_parse_in_order_without_repeats():
     (["--seeds", "0", "--noise", "-1"], "--noise: must be 0 or more"),
     (["--seeds", "0", "--workers", "0"], "--workers must be 1 or more"),
     (["--seeds", "0", "--task", "nope"], "has no task 'nope'"),
+    (["--seeds", "0", "--ray-address", "auto"], "--ray-address needs --backend ray"),
+    (["--seeds", "0", "--timeout", "0"], "--timeout must be more than 0"),
 ])
 def test_bad_eval_input_is_one_located_line_and_exit_2(args, message, tmp_path, capsys):
     assert main(["eval", str(PICK_PLACE), "--out", str(tmp_path / "o"), *args]) == 2
@@ -248,3 +250,10 @@ def test_store_drops_a_torn_last_line_and_keeps_the_rest(tmp_path):
     store.close()
     lines = (tmp_path / RESULTS).read_text().splitlines()
     assert [json.loads(line)["key"] for line in lines] == ["a", "c"]
+
+
+def test_eval_into_a_file_instead_of_a_folder_exits_2(tmp_path, capsys):
+    out = tmp_path / "results.txt"
+    out.write_text("")
+    assert main(["eval", str(PICK_PLACE), "--seeds", "0", "--out", str(out)]) == 2
+    assert "results.txt: not a folder" in capsys.readouterr().err
