@@ -3,8 +3,8 @@
 Planning is bounded by work first (a cap on validity checks, so that the same
 query gives the same answer on any machine) and by wall time only as an outer
 guard, as the task language's determinism rule asks. OMPL's random generator
-is re-seeded per session (``seed_planning``); the same sequence of queries
-then gives the same paths, whatever ran before in the process.
+is seeded once per process (``seed_planning``); the same sequence of queries
+then gives the same paths.
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ DEFAULT_MAX_CHECKS = 40_000
 DEFAULT_TIMEOUT = 2.0  # [s] outer wall-clock guard
 RESOLUTION = 0.05  # [rad] validity-check spacing while planning (about MoveIt's default share of the extent)
 FINE_RESOLUTION = 0.01  # [rad] the final path is re-checked at this spacing before it is returned
+
 
 def seed_planning(seed: int) -> None:
     """Re-seed OMPL's generators, on every call, so that a query's paths depend on this seed alone.
