@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import textwrap
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from arms_bt.evaluation.summary import Group, failure_label
 
@@ -35,10 +38,11 @@ def write_plots(rows: Sequence[dict[str, Any]], gs: Sequence[Group], folder: Pat
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(6, 4))
-    for file, task, noise in dict.fromkeys((r["file"], r["task"], r["noise"]) for r in rows):
-        times = [r["verify_time"] for r in rows if (r["file"], r["task"], r["noise"]) == (file, task, noise) and r["verify_time"] is not None]
-        if times:
-            ax.hist(times, bins=30, alpha=0.5, label=f"{task}, noise {noise * 1000:g} mm")
+    timed = [r for r in rows if r["verify_time"] is not None]
+    bins = list(np.histogram_bin_edges([r["verify_time"] for r in timed], bins=30)) if timed else 30
+    for file, task, noise in dict.fromkeys((r["file"], r["task"], r["noise"]) for r in timed):
+        times = [r["verify_time"] for r in timed if (r["file"], r["task"], r["noise"]) == (file, task, noise)]
+        ax.hist(times, bins=bins, alpha=0.5, label=f"{task}, noise {noise * 1000:g} mm")
     ax.set(xlabel="verify time [s]", ylabel="jobs")
     if ax.has_data():
         ax.legend()
@@ -47,8 +51,9 @@ def write_plots(rows: Sequence[dict[str, Any]], gs: Sequence[Group], folder: Pat
     plt.close(fig)
 
     reasons = Counter(failure_label(r) for r in rows if r["status"] != "success").most_common(10)
-    fig, ax = plt.subplots(figsize=(8, 1.5 + 0.4 * max(1, len(reasons))))
-    labels = [label if len(label) <= 70 else label[:67] + "..." for label, _ in reasons][::-1]
+    labels = [textwrap.fill(label, 50, max_lines=3, placeholder=" ...") for label, _ in reasons][::-1]
+    lines = sum(label.count("\n") + 1 for label in labels)
+    fig, ax = plt.subplots(figsize=(10, 1.5 + 0.25 * max(2, lines + len(labels))))
     ax.barh(labels, [c for _, c in reasons][::-1])
     ax.set(xlabel="jobs", title="failure reasons" if reasons else "failure reasons: none")
     fig.tight_layout()
