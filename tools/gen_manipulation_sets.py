@@ -206,10 +206,12 @@ def impact_sets() -> dict[Path, dict]:
     mujoco.mju_quat2Mat(R0, np.array([qw, qx, qy, qz]))
     table_top = float(d.site_xpos[m.site("table_surface").id][2])
     places = []
-    cells = [(x, y) for x in (-0.15, -0.1, -0.05, 0.0) for y in (-0.15, -0.1, -0.05, 0.0, 0.05)]
-    cells.sort(key=lambda c: (round((c[0] + 0.1) ** 2 + (c[1] + 0.05) ** 2, 9), c))
+    # where the right hand reaches both the tool-use grasp and, holding it so, the nut (a sweep of W_model
+    # over table positions and yaws): in front of the right shoulder, short of the fixture's catch
+    cells = [(x, y) for x in (0.0, 0.05) for y in (-0.4, -0.35, -0.3, -0.25)]
+    cells.sort(key=lambda c: (round((c[0] - 0.03) ** 2 + (c[1] + 0.35) ** 2, 9), c))
     for x, y in cells:
-        for yaw in (-0.6, -0.3, 0.0):
+        for yaw in (-0.9, -0.6, 0.0, 0.3):
             rot = _rot("z", yaw) @ R0.reshape(3, 3)
             places.append({"id": f"upright_at_{x:+.3f}_{y:+.3f}_yaw{int(round(np.degrees(yaw))):+d}", "rank": len(places),
                            "T": T(rot, [x, y, z_world - table_top + PLACE_CLEARANCE]), "approach": PLACE_APPROACH, "lift": RETREAT})
