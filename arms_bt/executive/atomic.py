@@ -66,13 +66,16 @@ def generate_manipulation_set(
             break  # the rest are not tried
         checks_before = free.checks + touching.checks
         poses = behaviour.poses(ctx.scene, world, arm, objects, c)
-        pre = ik.solve(poses.pre, q_now, qpos, restarts=IK_RESTARTS, rng=ctx.rng)
-        budget.spend(ik_iterations=pre.work, ik_solves=1)
-        if not pre.success:
-            reject(c.id, poses.pre, Rejection(Reason.NO_IK, "pre-pose"))
+        # the contact first, from the arm and then from restarts; the pre-pose (a few cm back) from there
+        contact = ik.solve(poses.contact, q_now, qpos, restarts=IK_RESTARTS, rng=ctx.rng)
+        budget.spend(ik_iterations=contact.work, ik_solves=1)
+        pre = ik.solve(poses.pre, contact.q, qpos) if contact.success else contact
+        budget.spend(ik_iterations=pre.work if contact.success else 0, ik_solves=int(contact.success))
+        if not pre.success or _jump(pre.q, contact.q) > MAX_JUMP:
+            reject(c.id, poses.pre, Rejection(Reason.NO_IK, "contact" if not contact.success else "pre-pose"))
             continue
-        qs = [pre.q]
-        for target in (poses.contact, *poses.via, poses.after):
+        qs = [pre.q, contact.q]
+        for target in (*poses.via, poses.after):
             solved = ik.solve(target, qs[-1], qpos)
             budget.spend(ik_iterations=solved.work, ik_solves=1)
             if not solved.success or _jump(qs[-1], solved.q) > MAX_JUMP:

@@ -43,7 +43,7 @@
     <numeric name="arms_bt:home" data="0 0.6 0 1.9 0 0.6 0"/>
     <!-- x, y [m], yaw [rad] of the driver on the table: upright in this range, the right hand reaches the
          tool-use grasp of the handle (by IK) -->
-    <numeric name="arms_bt:seed_range:impact" data="0.36 0.46 -0.12 0.04 -0.8 -0.4"/>
+    <numeric name="arms_bt:seed_range:impact" data="0.46 0.50 -0.42 -0.30 -0.6 0.3"/>
     <!-- resting poses of the driver on the table: body orientation (w x y z) and height [m] of its frame
          (the barrel axis above the handle) in the world, found by letting it settle from the nominal pose.
          upright: on its battery; left_side / right_side: on the battery's and barrel's side (tilted 1.7 deg);
