@@ -248,10 +248,20 @@ def test_the_right_arm_reaches_the_socket_onto_the_nut(scene):
 # ---------------------------------------------------------------- the real hand
 
 
-@pytest.fixture(scope="module")
-def held(scene):
+def _move(sim: Simulation, arm: str, q_to: np.ndarray, seconds: float) -> None:
+    """Ramp the arm's position servos to q_to, smoothly (a cosine profile: no velocity steps)."""
+    ctrl = sim.scene.arms[arm].ctrl_adr
+    q_from = sim.data.ctrl[ctrl].copy()
+    n = max(1, int(seconds / 0.02))
+    for i in range(1, n + 1):
+        s = 0.5 - 0.5 * np.cos(np.pi * i / n)
+        sim.data.ctrl[ctrl] = q_from + (q_to - q_from) * s
+        sim.run(0.02)
+
+
+def grasp_and_lift(scene: SceneModel, seed: int) -> tuple[Simulation, np.ndarray]:
     """The right hand grasps the upright driver's handle (trigger under the trigger finger) and lifts it."""
-    sim = Simulation(scene, UPRIGHT_SEED)
+    sim = Simulation(scene, seed)
     assert sim.pose_classes["impact"] == "upright"
     arm, ik = scene.arms["right"], ArmIK(scene, "right")
     d = sim.data
@@ -264,10 +274,15 @@ def held(scene):
         return T
 
     q_pre = None
-    for k in range(30):
-        r = ik.solve(pre(0.08), scene.home, qpos=d.qpos, restarts=3, rng=np.random.default_rng(k))
-        if r.success and checker.valid(r.q):
-            q_pre = r.q
+    rng = np.random.default_rng(0)
+    for k in range(40):  # IK from home lands the elbow in the torso for some seeds: start elsewhere too
+        start = scene.home if k == 0 else rng.uniform(arm.lower, arm.upper)
+        r = ik.solve(T_grasp, start, qpos=d.qpos)
+        if not (r.success and checker.valid(r.q)):
+            continue
+        r_pre = ik.solve(pre(0.08), r.q, qpos=d.qpos)
+        if r_pre.success and checker.valid(r_pre.q):
+            q_pre = r_pre.q
             break
     assert q_pre is not None
     d.qpos[arm.qpos_adr] = q_pre  # start from the pre-grasp (the planner's job is not under test)
@@ -275,17 +290,10 @@ def held(scene):
     mujoco.mj_forward(scene.model, d)
     sim.run(0.3)
 
-    def move(q_to: np.ndarray, seconds: float) -> None:
-        q_from = d.ctrl[arm.ctrl_adr].copy()
-        n = int(seconds / 0.02)
-        for i in range(1, n + 1):
-            d.ctrl[arm.ctrl_adr] = q_from + (q_to - q_from) * i / n
-            sim.run(0.02)
-
     q = q_pre
     for s in np.linspace(0.0, 1.0, 9)[1:]:
         q = ik.solve(pre(0.08 * (1 - s)), q, qpos=d.qpos).q
-        move(q, 0.15)
+        _move(sim, "right", q, 0.15)
     sim.run(0.3)
     d.ctrl[arm.grip_ctrl] = 0.0
     sim.run(0.6)
@@ -294,9 +302,14 @@ def held(scene):
         T = T_lift.copy()
         T[2, 3] += 0.12 * s
         q = ik.solve(T, q, qpos=d.qpos).q
-        move(q, 0.15)
+        _move(sim, "right", q, 0.15)
     sim.run(0.5)
-    return sim
+    return sim, q
+
+
+@pytest.fixture(scope="module")
+def held(scene):
+    return grasp_and_lift(scene, UPRIGHT_SEED)[0]
 
 
 def _hand_to_driver(sim: Simulation) -> np.ndarray:
@@ -429,3 +442,71 @@ def test_the_estimate_knows_the_nut_exactly_on_its_thread_and_with_noise_once_of
     while not sim.mechanisms.threads["nut"].released:
         sim.run(0.1)
     assert not np.allclose(estimator.estimate().objects["nut"], sim.object_pose("nut"), atol=1e-4)
+
+
+def test_the_real_right_hand_takes_the_nut_off_with_the_driver(scene):
+    """Grasp, carry (RRTConnect around the held driver), seat the socket, press the trigger, retract."""
+    from arms_bt.planning.collision import Held
+    from arms_bt.planning.joint_planner import JointPlanner, seed_planning
+
+    sim, q = grasp_and_lift(scene, UPRIGHT_SEED)
+    arm, ik, d = scene.arms["right"], ArmIK(scene, "right"), sim.data
+    drive, thread = sim.mechanisms.drives["impact"], sim.mechanisms.threads["nut"]
+    T_site_drv = np.linalg.inv(sim.site_pose("right")) @ sim.object_pose("impact")
+    T_drv_socket = _in_driver(scene, "impact/socket")
+
+    def command(press: float) -> np.ndarray:
+        return _driver_on_nut(sim, press) @ np.linalg.inv(T_site_drv)
+
+    seed_planning(0)
+    checker = ArmCollisionChecker(scene, "right", d.qpos.copy(), held=Held("impact", T_site_drv))
+    goal = None
+    for k in range(40):
+        r = ik.solve(command(-0.03), q, qpos=d.qpos, restarts=4, rng=np.random.default_rng(k))
+        if r.success and checker.valid(r.q):
+            goal = r.q
+            break
+    assert goal is not None
+    path = JointPlanner(arm.lower, arm.upper).plan(checker.valid, q, goal)
+    assert path.solved
+    for waypoint in path.path[1:]:
+        _move(sim, "right", waypoint, 1.0)
+    q = goal
+
+    def servo(press: float, rounds: int, settle: float) -> float:
+        """Bring the socket (read from physics) to its target: the arm sags under the driver's weight."""
+        nonlocal q
+        target = _driver_on_nut(sim, press) @ T_drv_socket
+        T_cmd = command(press)
+        for _ in range(rounds):
+            q = ik.solve(T_cmd, q, qpos=d.qpos).q
+            _move(sim, "right", q, settle / 2)
+            sim.run(settle / 2)
+            now = sim.object_pose("impact") @ T_drv_socket
+            T_cmd[:3, 3] += target[:3, 3] - now[:3, 3]
+            T_cmd[:3, :3] = target[:3, :3] @ now[:3, :3].T @ T_cmd[:3, :3]
+        return float(np.linalg.norm(target[:3, 3] - (sim.object_pose("impact") @ T_drv_socket)[:3, 3]))
+
+    assert servo(-0.03, 4, 0.3) < 0.002
+    for press in np.linspace(-0.03, 0.004, 8)[1:]:
+        servo(float(press), 3, 0.15)
+    assert drive.engaged
+    d.ctrl[arm.trigger_ctrl] = 0.040
+    start = sim.time
+    while sim.time - start < 8.0 and not thread.released:
+        sim.run(0.1)
+    assert thread.released and sim.time - start < 6.5
+    d.ctrl[arm.trigger_ctrl] = 0.0
+    T_now, axis = sim.site_pose("right"), (sim.object_pose("impact") @ T_drv_socket)[:3, 2]
+    for s in np.linspace(0.0, 1.0, 5)[1:]:  # back out along the bolt's axis
+        T_back = T_now.copy()
+        T_back[:3, 3] -= 0.04 * s * axis
+        q = ik.solve(T_back, q, qpos=d.qpos).q
+        _move(sim, "right", q, 0.25)
+    sim.run(1.0)
+    nut = scene.objects["nut"]
+    assert sim.touching(nut.geoms, scene.objects["catch"].geoms)
+    assert not sim.touching(nut.geoms, scene.objects["bolt"].geoms)
+    assert sim.touching(arm.pad_geoms, scene.objects["impact"].geoms) == arm.pad_geoms
+    T_now = np.linalg.inv(sim.site_pose("right")) @ sim.object_pose("impact")
+    assert np.linalg.norm(T_now[:3, 3] - T_site_drv[:3, 3]) < 0.012  # the driver crept less than 12 mm in the hand

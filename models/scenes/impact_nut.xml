@@ -57,14 +57,14 @@
     <numeric name="arms_bt:trigger:impact" data="0.006 0.005 18"/>
     <!-- engagement of the socket on the nut: axis angle [rad], lateral offset [m], float compression [m]
          to engage; the same three to stay engaged -->
-    <numeric name="arms_bt:engage:impact" data="0.087 0.003 0.001 0.122 0.004 0.0003"/>
+    <numeric name="arms_bt:engage:impact" data="0.087 0.004 0.001 0.122 0.005 0.0003"/>
     <!-- rise [m] at which the nut leaves the thread -->
     <numeric name="arms_bt:thread_length:nut" data="0.018"/>
   </custom>
 
   <default>
     <default class="part">
-      <geom condim="4" friction="1.0 0.05 0.002" solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.85 0.55 0.1 1"/>
+      <geom condim="4" friction="1.0 0.05 0.002" solref="0.004 1" solimp="0.99 0.999 0.001" rgba="0.85 0.55 0.1 1"/>
     </default>
     <default class="steel">
       <geom condim="4" friction="0.8 0.02 0.002" rgba="0.7 0.7 0.72 1"/>
@@ -159,15 +159,15 @@
         <joint name="impact/socket_slide" type="slide" axis="-1 0 0" range="0 0.03" stiffness="20" springref="-0.002"
                damping="100" armature="0.001" solreflimit="0.004 1"/>
         <joint name="impact/socket" type="hinge" axis="-1 0 0" damping="0.002" armature="0.002"/>
-        <!-- a cup: a solid back and a hexagonal ring (inner apothem 9.5 mm, outer 18.5 mm, 15 mm deep) whose
+        <!-- a cup: a solid back and a hexagonal ring (inner apothem 10.5 mm, outer 18.5 mm, 15 mm deep) whose
              bore takes the bolt's end; the ring's end face is the seat that presses on the nut -->
         <geom name="impact/socket" class="steel" type="cylinder" fromto="0 0 0 0.025 0 0" size="0.02" mass="0.028"/>
-        <geom name="impact/socket_0" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 0.014000 0.000000" euler="0.000000 0 0" mass="0.002"/>
-        <geom name="impact/socket_1" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 0.007000 0.012124" euler="1.047198 0 0" mass="0.002"/>
-        <geom name="impact/socket_2" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 -0.007000 0.012124" euler="2.094395 0 0" mass="0.002"/>
-        <geom name="impact/socket_3" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 -0.014000 0.000000" euler="3.141593 0 0" mass="0.002"/>
-        <geom name="impact/socket_4" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 -0.007000 -0.012124" euler="4.188790 0 0" mass="0.002"/>
-        <geom name="impact/socket_5" class="steel" type="box" size="0.0075 0.0045 0.01068" pos="0.0325 0.007000 -0.012124" euler="5.235988 0 0" mass="0.002"/>
+        <geom name="impact/socket_0" class="steel" type="box" size="0.0075 0.004 0.01068" pos="0.0325 0.014500 0.000000" euler="0.000000 0 0" mass="0.002"/>
+        <geom name="impact/socket_1" class="steel" type="box" size="0.0075 0.004 0.01068" pos="0.0325 0.007250 0.012557" euler="1.047198 0 0" mass="0.002"/>
+        <geom name="impact/socket_2" class="steel" type="box" size="0.0075 0.004 0.01068" pos="0.0325 -0.007250 0.012557" euler="2.094395 0 0" mass="0.002"/>
+        <geom name="impact/socket_3" class="steel" type="box" size="0.0075 0.004 0.01068" pos="0.0325 -0.014500 0.000000" euler="3.141593 0 0" mass="0.002"/>
+        <geom name="impact/socket_4" class="steel" type="box" size="0.0075 0.004 0.01068" pos="0.0325 -0.007250 -0.012557" euler="4.188790 0 0" mass="0.002"/>
+        <geom name="impact/socket_5" class="steel" type="box" size="0.0075 0.004 0.01068" pos="0.0325 0.007250 -0.012557" euler="5.235988 0 0" mass="0.002"/>
         <geom name="impact/socket_mark" class="visual" type="box" size="0.018 0.003 0.021" pos="0.02 0 0" rgba="0.9 0.1 0.1 1"/>
         <!-- the seat: the socket's end face, z out of the tool along the barrel axis -->
         <site name="impact/socket" pos="0.04 0 0" zaxis="1 0 0" size="0.004" rgba="1 0 1 0.5"/>
