@@ -27,7 +27,7 @@ SCENE = ROOT / "models" / "scenes" / "impact_nut.xml"
 PITCH = 0.002  # [m per turn]
 THREAD_LENGTH = 0.018  # [m]
 TRIGGER_ON = 0.006  # [m]
-UPRIGHT_SEED = 2  # the driver stands upright and the right hand reaches its handle
+UPRIGHT_SEED = 3  # the driver stands upright and the right hand reaches its handle
 
 
 @pytest.fixture(scope="module")

@@ -20,7 +20,8 @@
                               the nut is off the bolt after 9 turns (about 3.3 s of trigger)
        grip                   40 N finger force limit (wam_arm.xml); measured hold in tests/test_impact_scene.py
 
-     Bolt axis: world -x (pointing at the robot), tip at (0.75, -0.32, 0.90); within the right arm's reach. -->
+     Bolt axis: world -x (pointing at the robot), tip at (0.76, -0.16, 0.90): the right hand reaches the socket
+     onto the nut, and the left hand reaches a top-down pinch of the nut in the catch. -->
 <mujoco model="impact_nut">
   <compiler angle="radian" meshdir="." />
   <option timestep="0.002" cone="elliptic" impratio="10" integrator="implicitfast"/>
@@ -91,7 +92,7 @@
     </body>
 
     <!-- The fixture: a post on the table with a horizontal bolt pointing at the robot. -->
-    <body name="fixture" pos="0.83 -0.32 0.70">
+    <body name="fixture" pos="0.84 -0.16 0.70">
       <geom name="fixture_post" type="box" size="0.03 0.05 0.12" pos="0 0 0.12" rgba="0.3 0.3 0.35 1"/>
       <body name="bolt" pos="-0.03 0 0.20">
         <!-- priority: its low friction (a freed nut slides off its end) wins over the nut's -->
@@ -103,7 +104,7 @@
 
     <!-- The catch: a walled tray on the table under the bolt's tip; the freed nut falls into it. Its floor is
          25 mm thick so that the falling nut (about 1.9 m/s, 4 mm a step) cannot pass through it. -->
-    <body name="catch" pos="0.715 -0.32 0.70">
+    <body name="catch" pos="0.725 -0.16 0.70">
       <geom name="catch_floor" type="box" size="0.065 0.06 0.0125" pos="0 0 0.0125" rgba="0.35 0.35 0.6 1"/>
       <geom name="catch_wall_px" type="box" size="0.004 0.06 0.01" pos="0.061 0 0.035" rgba="0.35 0.35 0.6 1"/>
       <geom name="catch_wall_nx" type="box" size="0.004 0.06 0.01" pos="-0.061 0 0.035" rgba="0.35 0.35 0.6 1"/>
@@ -116,7 +117,7 @@
          the nut turns (nut/turn) and rises along the bolt axis (nut/rise) only together (equality nut/thread).
          When the rise reaches the thread length the mechanism switches nut/hold off: the nut is free.
          Frame z: the bolt axis out of the fixture; origin: the nut's centre. -->
-    <body name="nut/carrier" pos="0.7615 -0.32 0.90" zaxis="-1 0 0">
+    <body name="nut/carrier" pos="0.7715 -0.16 0.90" zaxis="-1 0 0">
       <freejoint name="nut/carrier"/>
       <inertial pos="0 0 0" mass="0.005" diaginertia="1e-7 1e-7 1e-7"/>
       <body name="nut">
