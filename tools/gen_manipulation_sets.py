@@ -233,7 +233,7 @@ def impact_sets() -> dict[Path, dict]:
     pinches = []
     for face, sign in (("face_up", 1.0), ("face_down", -1.0)):  # lying on a face: approach along -+z
         approach = np.array([0.0, 0.0, -sign])
-        depth = half_thick + TIP_CLEARANCE - PAD_REACH  # site along the approach from the centre (negative: short of it)
+        depth = half_thick - TIP_CLEARANCE - PAD_REACH  # site along the approach from the centre (negative: short of it)
         for k in range(3):
             closing = np.array([np.cos(k * np.pi / 3), np.sin(k * np.pi / 3), 0.0])
             pinches.append({"id": f"{face}_flats{k * 60:03d}", "rank": len(pinches),
@@ -241,7 +241,7 @@ def impact_sets() -> dict[Path, dict]:
     for k in range(6):  # lying on a flat: approach onto the opposite flat, closing along the axis
         n = np.array([np.cos(k * np.pi / 3), np.sin(k * np.pi / 3), 0.0])
         approach = -n
-        depth = apothem + TIP_CLEARANCE - PAD_REACH
+        depth = apothem - TIP_CLEARANCE - PAD_REACH
         pinches.append({"id": f"on_flat_{k * 60:03d}", "rank": len(pinches),
                         "T": T(site_frame(approach, np.array([0.0, 0.0, 1.0])), depth * approach), "approach": PREGRASP, "lift": LIFT})
     files[OUT / "nut" / "pinch_grasp.json"] = {**_header("nut", "pinch_grasp"), "apothem": apothem, "half_thickness": half_thick,

@@ -20,7 +20,7 @@
                               the nut is off the bolt after 9 turns (about 3.3 s of trigger)
        grip                   40 N finger force limit (wam_arm.xml); measured hold in tests/test_impact_scene.py
 
-     Bolt axis: world -x (pointing at the robot), tip at (0.76, -0.16, 0.90): the right hand reaches the socket
+     Bolt axis: world -x (pointing at the robot), tip at (0.76, -0.12, 0.90): the right hand reaches the socket
      onto the nut, and the left hand reaches a top-down pinch of the nut in the catch. -->
 <mujoco model="impact_nut">
   <compiler angle="radian" meshdir="." />
@@ -70,6 +70,10 @@
     <default class="steel">
       <geom condim="4" friction="0.8 0.02 0.002" rgba="0.7 0.7 0.72 1"/>
     </default>
+    <default class="chute">
+      <!-- the catch: its low friction wins (priority) so that the nut slides down its 15 degree floor -->
+      <geom priority="1" friction="0.15 0.005 0.0001" rgba="0.35 0.35 0.6 1"/>
+    </default>
     <default class="visual">
       <geom contype="0" conaffinity="0" group="2" mass="0"/>
     </default>
@@ -91,25 +95,28 @@
       <site name="tray_surface" pos="0 0 0.005" size="0.01"/>
     </body>
 
-    <!-- The fixture: a post on the table with a horizontal bolt pointing at the robot. -->
-    <body name="fixture" pos="0.84 -0.16 0.70">
+    <!-- The fixture: a post on the table with a horizontal bolt (80 mm, radius 7 mm) pointing at the robot. -->
+    <body name="fixture" pos="0.87 -0.12 0.70">
       <geom name="fixture_post" type="box" size="0.03 0.05 0.12" pos="0 0 0.12" rgba="0.3 0.3 0.35 1"/>
       <body name="bolt" pos="-0.03 0 0.20">
         <!-- priority: its low friction (a freed nut slides off its end) wins over the nut's -->
-        <geom name="bolt" class="steel" type="cylinder" fromto="0 0 0 -0.05 0 0" size="0.007" priority="1" friction="0.1 0.005 0.0001"/>
+        <geom name="bolt" class="steel" type="cylinder" fromto="0 0 0 -0.08 0 0" size="0.007" priority="1" friction="0.1 0.005 0.0001"/>
         <!-- z: the bolt's axis, out of the fixture -->
-        <site name="bolt_tip" pos="-0.05 0 0" zaxis="-1 0 0" size="0.004" rgba="0 0 1 0.5"/>
+        <site name="bolt_tip" pos="-0.08 0 0" zaxis="-1 0 0" size="0.004" rgba="0 0 1 0.5"/>
       </body>
     </body>
 
-    <!-- The catch: a walled tray on the table under the bolt's tip; the freed nut falls into it. Its floor is
-         25 mm thick so that the falling nut (about 1.9 m/s, 4 mm a step) cannot pass through it. -->
-    <body name="catch" pos="0.725 -0.16 0.70">
-      <geom name="catch_floor" type="box" size="0.065 0.06 0.0125" pos="0 0 0.0125" rgba="0.35 0.35 0.6 1"/>
-      <geom name="catch_wall_px" type="box" size="0.004 0.06 0.01" pos="0.061 0 0.035" rgba="0.35 0.35 0.6 1"/>
-      <geom name="catch_wall_nx" type="box" size="0.004 0.06 0.01" pos="-0.061 0 0.035" rgba="0.35 0.35 0.6 1"/>
-      <geom name="catch_wall_py" type="box" size="0.065 0.004 0.01" pos="0 0.056 0.035" rgba="0.35 0.35 0.6 1"/>
-      <geom name="catch_wall_ny" type="box" size="0.065 0.004 0.01" pos="0 -0.056 0.035" rgba="0.35 0.35 0.6 1"/>
+    <!-- The catch: a walled tray on the table under the bolt's tip, its floor sloping down 15 degrees towards
+         the robot; the freed nut falls into it and slides against its near wall, 7 cm in front of the bolt's
+         tip, where a hand can reach down to it past the bolt. Its floor is 25 mm thick so that the falling nut
+         (about 1.9 m/s, 4 mm a step) cannot pass through it; inside its walls (+-75 by +-92 mm) an open hand
+         fits around the nut; it stays 2 cm clear of the driver in use. -->
+    <body name="catch" pos="0.7525 -0.12 0.725" euler="0 -0.2618 0">
+      <geom name="catch_floor" class="chute" type="box" size="0.0825 0.1 0.0125" pos="0 0 0.0125" rgba="0.35 0.35 0.6 1"/>
+      <geom name="catch_wall_px" class="chute" type="box" size="0.004 0.1 0.01" pos="0.0785 0 0.035" rgba="0.35 0.35 0.6 1"/>
+      <geom name="catch_wall_nx" class="chute" type="box" size="0.004 0.1 0.01" pos="-0.0785 0 0.035" rgba="0.35 0.35 0.6 1"/>
+      <geom name="catch_wall_py" class="chute" type="box" size="0.0825 0.004 0.01" pos="0 0.096 0.035" rgba="0.35 0.35 0.6 1"/>
+      <geom name="catch_wall_ny" class="chute" type="box" size="0.0825 0.004 0.01" pos="0 -0.096 0.035" rgba="0.35 0.35 0.6 1"/>
       <site name="catch_surface" pos="0 0 0.025" size="0.01"/>
     </body>
 
@@ -117,7 +124,7 @@
          the nut turns (nut/turn) and rises along the bolt axis (nut/rise) only together (equality nut/thread).
          When the rise reaches the thread length the mechanism switches nut/hold off: the nut is free.
          Frame z: the bolt axis out of the fixture; origin: the nut's centre. -->
-    <body name="nut/carrier" pos="0.7715 -0.16 0.90" zaxis="-1 0 0">
+    <body name="nut/carrier" pos="0.7715 -0.12 0.90" zaxis="-1 0 0">
       <freejoint name="nut/carrier"/>
       <inertial pos="0 0 0" mass="0.005" diaginertia="1e-7 1e-7 1e-7"/>
       <body name="nut">
