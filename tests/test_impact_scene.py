@@ -111,7 +111,21 @@ def test_the_nut_does_not_turn_without_torque(scene):
     assert abs(_jq(sim, "nut/turn") - turn0) < 2e-3
 
 
-def test_torque_turns_the_nut_off_the_thread_and_it_falls_into_the_catch(scene):
+def _at_rest_off_the_bolt(sim: Simulation) -> None:
+    """The freed nut lies at rest on the table past the catch's chute, far from the bolt."""
+    scene = sim.scene
+    nut = scene.objects["nut"]
+    assert sim.touching(nut.geoms, scene.objects["table"].geoms)
+    assert not sim.touching(nut.geoms, scene.objects["bolt"].geoms)
+    bolt = sim.model.geom("bolt").id
+    clearance = min(mujoco.mj_geomDistance(sim.model, sim.data, g, bolt, 0.5, None) for g in nut.geoms)
+    assert clearance > 0.1  # [m]
+    assert np.linalg.norm(sim.data.cvel[nut.body_id]) < 1e-3
+    x, y, _ = sim.object_pose("nut")[:3, 3]
+    assert 0.55 < x < 0.64 and -0.2 < y < -0.08
+
+
+def test_torque_turns_the_nut_off_the_thread_and_it_comes_to_rest_down_the_catch(scene):
     sim = Simulation(scene, 0)
     thread = sim.mechanisms.threads["nut"]
     sim.data.qfrc_applied[_dof(sim, "nut/turn")] = 0.3
@@ -122,11 +136,8 @@ def test_torque_turns_the_nut_off_the_thread_and_it_falls_into_the_catch(scene):
     assert thread.released and thread.rise(sim.data) == pytest.approx(THREAD_LENGTH, abs=1e-3)
     assert not sim.data.eq_active[sim.model.equality("nut/hold").id]
     sim.data.qfrc_applied[:] = 0.0
-    sim.run(1.5)
-    nut = scene.objects["nut"]
-    assert sim.touching(nut.geoms, scene.objects["catch"].geoms)
-    assert not sim.touching(nut.geoms, scene.objects["bolt"].geoms)
-    assert np.linalg.norm(sim.data.cvel[nut.body_id]) < 1e-3
+    sim.run(2.0)
+    _at_rest_off_the_bolt(sim)
 
 
 # ---------------------------------------------------------------- socket on the nut, held by a test hand
@@ -191,7 +202,7 @@ def _driver_on_nut(sim: Simulation, press: float, tilt: float = 0.0) -> np.ndarr
     return T_world_socket @ tilt_T @ np.linalg.inv(_in_driver(sim.scene, "impact/socket"))
 
 
-def test_the_engaged_socket_takes_the_nut_off_and_it_rests_in_the_catch(scene):
+def test_the_engaged_socket_takes_the_nut_off_and_it_comes_to_rest_down_the_catch(scene):
     sim = Simulation(scene, 0)
     hand = _TestHand(sim)
     drive, thread = sim.mechanisms.drives["impact"], sim.mechanisms.threads["nut"]
@@ -213,14 +224,8 @@ def test_the_engaged_socket_takes_the_nut_off_and_it_rests_in_the_catch(scene):
     sim.data.qfrc_applied[:] = 0.0
     T_back = T_press.copy()
     T_back[:3, 3] -= 0.04 * T_press[:3, 0]  # retract along the barrel axis
-    hand.hold(T_back, 1.5)
-    nut = scene.objects["nut"]
-    assert sim.touching(nut.geoms, scene.objects["catch"].geoms)
-    assert not sim.touching(nut.geoms, scene.objects["bolt"].geoms)
-    bolt = sim.model.geom("bolt").id
-    clearance = min(mujoco.mj_geomDistance(sim.model, sim.data, g, bolt, 0.5, None) for g in nut.geoms)
-    assert clearance > 0.1  # [m] off the bolt and fallen into the catch below it
-    assert np.linalg.norm(sim.data.cvel[nut.body_id]) < 1e-3
+    hand.hold(T_back, 2.0)
+    _at_rest_off_the_bolt(sim)
 
 
 def test_a_socket_tilted_off_the_bolt_axis_does_not_engage(scene):
@@ -503,10 +508,63 @@ def test_the_real_right_hand_takes_the_nut_off_with_the_driver(scene):
         T_back[:3, 3] -= 0.04 * s * axis
         q = ik.solve(T_back, q, qpos=d.qpos).q
         _move(sim, "right", q, 0.25)
-    sim.run(1.0)
-    nut = scene.objects["nut"]
-    assert sim.touching(nut.geoms, scene.objects["catch"].geoms)
-    assert not sim.touching(nut.geoms, scene.objects["bolt"].geoms)
+    sim.run(2.0)
+    _at_rest_off_the_bolt(sim)
     assert sim.touching(arm.pad_geoms, scene.objects["impact"].geoms) == arm.pad_geoms
     T_now = np.linalg.inv(sim.site_pose("right")) @ sim.object_pose("impact")
     assert np.linalg.norm(T_now[:3, 3] - T_site_drv[:3, 3]) < 0.012  # the driver crept less than 12 mm in the hand
+
+
+def test_the_left_hand_pinches_the_freed_nut_and_lifts_it(scene):
+    """The other hand picks the nut where it came to rest, with a pinch from models/manipulation/nut."""
+    import json
+
+    sim = Simulation(scene, 0)
+    sim.data.qfrc_applied[_dof(sim, "nut/turn")] = 0.3
+    while not sim.mechanisms.threads["nut"].released:
+        sim.run(0.1)
+    sim.data.qfrc_applied[:] = 0.0
+    sim.run(2.0)
+    pinch = json.loads((ROOT / "models" / "manipulation" / "nut" / "pinch_grasp.json").read_text())
+    arm, ik, d = scene.arms["left"], ArmIK(scene, "left"), sim.data
+    T_nut = sim.object_pose("nut")
+    checker = ArmCollisionChecker(scene, "left", d.qpos.copy(), ignore_objects=frozenset({"nut"}))
+    rng = np.random.default_rng(0)
+    chosen = None
+    for candidate in sorted(pinch["candidates"], key=lambda c: c["rank"]):
+        T_grasp = T_nut @ np.array(candidate["T"])
+        if T_grasp[:3, 2] @ [0.0, 0.0, -1.0] < 0.95:  # from above only
+            continue
+        for k in range(8):
+            r = ik.solve(T_grasp, scene.home if k == 0 else rng.uniform(arm.lower, arm.upper), qpos=d.qpos)
+            if r.success and checker.valid(r.q):
+                chosen = (T_grasp, r.q, candidate["grip"])
+                break
+        if chosen:
+            break
+    assert chosen is not None
+    T_grasp, q, grip = chosen
+
+    def above(h: float) -> np.ndarray:
+        T = T_grasp.copy()
+        T[2, 3] += h
+        return T
+
+    q = ik.solve(above(0.1), q, qpos=d.qpos).q
+    d.qpos[arm.qpos_adr] = q  # start above the nut (the planner's part is not under test)
+    d.ctrl[arm.ctrl_adr] = q
+    mujoco.mj_forward(scene.model, d)
+    for h in np.linspace(0.1, 0.0, 6)[1:]:
+        q = ik.solve(above(float(h)), q, qpos=d.qpos).q
+        _move(sim, "left", q, 0.2)
+    sim.run(0.3)
+    d.ctrl[arm.grip_ctrl] = grip
+    sim.run(0.6)
+    z0 = sim.object_pose("nut")[2, 3]
+    for h in np.linspace(0.0, 0.1, 6)[1:]:
+        q = ik.solve(above(float(h)), q, qpos=d.qpos).q
+        _move(sim, "left", q, 0.2)
+    sim.run(0.5)
+    nut = scene.objects["nut"]
+    assert sim.touching(arm.pad_geoms, nut.geoms) == arm.pad_geoms
+    assert sim.object_pose("nut")[2, 3] - z0 > 0.09

@@ -29,7 +29,9 @@ The impact_nut scene (models/scenes/impact_nut.xml), all from its MJCF:
   how far past the face to command the seat so that the float engages.
 - nut/pinch_grasp.json: the nut lying on a face (approach along its axis,
   closing across flats) and lying on a flat (approach onto the opposite
-  flat, closing along its axis), the fingertips 6 mm clear of the support.
+  flat, closing along its axis), the fingertips 6 mm clear of the support;
+  each candidate's ``grip`` is the grip servo target [m] that squeezes it
+  gently (closed fully, the pads tip the nut out).
 - nut/place.json: the nut lying on a face, in the tray.
 """
 
@@ -51,6 +53,7 @@ PAD_FACE_RETRACTED = 0.054  # [m] the trigger finger's pad face, retracted, is t
 TIP_CLEARANCE = 0.006  # [m] fingertips above the support in a pinch
 SOCKET_APPROACH = 0.04  # [m]
 SOCKET_PRESS = 0.004  # [m]
+SQUEEZE = 0.003  # [m] a pinch's grip target inside the faces it closes on
 OUT = ROOT / "models" / "manipulation"
 PREGRASP = 0.10  # [m]
 TOP_GRASP_HEIGHT = 0.01  # [m] tool site above the box centre in a top grasp
@@ -236,14 +239,16 @@ def impact_sets() -> dict[Path, dict]:
         depth = half_thick - TIP_CLEARANCE - PAD_REACH  # site along the approach from the centre (negative: short of it)
         for k in range(3):
             closing = np.array([np.cos(k * np.pi / 3), np.sin(k * np.pi / 3), 0.0])
-            pinches.append({"id": f"{face}_flats{k * 60:03d}", "rank": len(pinches),
+            pinches.append({"id": f"{face}_flats{k * 60:03d}", "rank": len(pinches), "grip": round(apothem - SQUEEZE, 6),
                             "T": T(site_frame(approach, closing), depth * approach), "approach": PREGRASP, "lift": LIFT})
     for k in range(6):  # lying on a flat: approach onto the opposite flat, closing along the axis
         n = np.array([np.cos(k * np.pi / 3), np.sin(k * np.pi / 3), 0.0])
         approach = -n
         depth = apothem - TIP_CLEARANCE - PAD_REACH
-        pinches.append({"id": f"on_flat_{k * 60:03d}", "rank": len(pinches),
+        pinches.append({"id": f"on_flat_{k * 60:03d}", "rank": len(pinches), "grip": round(half_thick - SQUEEZE, 6),
                         "T": T(site_frame(approach, np.array([0.0, 0.0, 1.0])), depth * approach), "approach": PREGRASP, "lift": LIFT})
+    # each pinch's "grip": a gentle squeeze, the grip servo's target SQUEEZE inside the faces it closes on
+    # (about 12 N with kp 4000); closed fully (60 N) the pads, reaching only the nut's upper half, tip it out
     files[OUT / "nut" / "pinch_grasp.json"] = {**_header("nut", "pinch_grasp"), "apothem": apothem, "half_thickness": half_thick,
                                                "candidates": pinches}
     floor, wall = m.geom("tray_floor"), m.geom("tray_wall_px")

@@ -106,15 +106,15 @@
       </body>
     </body>
 
-    <!-- The catch: a walled tray on the table under the bolt's tip, its floor sloping down 15 degrees towards
-         the robot; the freed nut falls into it and slides against its near wall, 7 cm in front of the bolt's
-         tip, where a hand can reach down to it past the bolt. Its floor is 25 mm thick so that the falling nut
-         (about 1.9 m/s, 4 mm a step) cannot pass through it; inside its walls (+-75 by +-92 mm) an open hand
-         fits around the nut; it stays 2 cm clear of the driver in use. -->
+    <!-- The catch: a chute on the table under the bolt's tip, its floor sloping down 15 degrees towards the
+         robot, walled on three sides and open on the near one. The freed nut falls into it, slides down and
+         off its near edge and comes to rest on the table, lying on a face, about 17 cm in front of the bolt's
+         tip (x 0.59, y -0.14 in the tests), where a hand pinches it from above, clear of the bolt. Its floor is
+         25 mm thick so that the falling nut (about 1.9 m/s, 4 mm a step) cannot pass through it; it stays
+         2 cm clear of the driver in use. -->
     <body name="catch" pos="0.7525 -0.12 0.725" euler="0 -0.2618 0">
       <geom name="catch_floor" class="chute" type="box" size="0.0825 0.1 0.0125" pos="0 0 0.0125" rgba="0.35 0.35 0.6 1"/>
       <geom name="catch_wall_px" class="chute" type="box" size="0.004 0.1 0.01" pos="0.0785 0 0.035" rgba="0.35 0.35 0.6 1"/>
-      <geom name="catch_wall_nx" class="chute" type="box" size="0.004 0.1 0.01" pos="-0.0785 0 0.035" rgba="0.35 0.35 0.6 1"/>
       <geom name="catch_wall_py" class="chute" type="box" size="0.0825 0.004 0.01" pos="0 0.096 0.035" rgba="0.35 0.35 0.6 1"/>
       <geom name="catch_wall_ny" class="chute" type="box" size="0.0825 0.004 0.01" pos="0 -0.096 0.035" rgba="0.35 0.35 0.6 1"/>
       <site name="catch_surface" pos="0 0 0.025" size="0.01"/>
