@@ -35,8 +35,11 @@ def main() -> int:
     args = ap.parse_args()
     for name in ("tabletop", "impact_nut"):
         sim = Simulation(SceneModel(ROOT / "models" / "scenes" / f"{name}.xml"), 0)
+        bare_step = lambda n, s=sim: mujoco.mj_step(s.model, s.data, nstep=n)  # noqa: E731
+        rate(sim.step, 500)  # warm up
+        rate(bare_step, 500)
         ours = rate(sim.step, args.steps)
-        bare = rate(lambda n, s=sim: mujoco.mj_step(s.model, s.data, nstep=n), args.steps)
+        bare = rate(bare_step, args.steps)
         rtf = ours * sim.model.opt.timestep
         print(f"{name:10s}  Simulation.step {ours:8.0f} steps/s ({rtf:5.1f}x real time)  "
               f"bare mj_step {bare:8.0f} steps/s  ratio {ours / bare:.2f}")
