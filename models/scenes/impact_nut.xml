@@ -1,15 +1,15 @@
 <!-- impact_nut: the ARM-S tool-use scene. The two-armed robot, a table, a tray, an impact driver
      `impact` lying on the table, a fixture holding a horizontal bolt with a nut threaded on it, and a
-     catch tray under the bolt's tip where the freed nut comes to rest.
+     catch (a chute) under the bolt's tip that brings the freed nut to rest on the table.
 
      All of it is physics; the tool's mechanism (arms_bt/execution/mechanisms.py) only sets the socket
-     motor from the trigger's position and switches the two equalities named below.
+     motor from the trigger's position and switches the equalities impact/drive, nut/hold and nut/lock.
 
      Physical parameters (SI units; margins are ratios of capacity to demand):
        driver mass            0.80 kg (barrel 0.35, nose 0.05, handle 0.10, battery 0.25, trigger 0.01, socket 0.04)
        trigger                slide 0..8 mm into the handle's back, spring 250 N/m with springref -8 mm:
                               preload 2.0 N, 4.0 N at full travel; the motor runs past 6 mm (3.5 N), stops below 5 mm
-       trigger finger (hand)  10 N force limit: 2.5x the spring at full travel
+       trigger finger (hand)  slide 0..45 mm, servo kp 1000 N/m, 8 N force limit: 2x the spring at full travel
        socket                 velocity servo, 18 rad/s (2.9 rev/s), torque limit 0.30 Nm
        socket float           slide 0..30 mm into the nose, damper 100 N s/m, return spring 20 N/m, preload 0.04 N:
                               pressed on the nut it takes the nut's 18 mm rise (the hand may hold still) and
@@ -17,11 +17,15 @@
        nut                    M16-like hex ring, 24 mm across flats, 13 mm thick, 0.03 kg;
                               turn frictionloss 0.08 Nm: the socket's 0.30 Nm is 3.75x; no torque, no turn
        thread                 pitch 2 mm (rise = turn * 0.002 / 2pi), 18 mm of thread ahead of the nut:
-                              the nut is off the bolt after 9 turns (about 3.3 s of trigger)
-       grip                   40 N finger force limit (wam_arm.xml); measured hold in tests/test_impact_scene.py
+                              the nut is off the bolt after 9 turns (about 4 s of trigger: the socket turns at
+                              about 14.4 rad/s against the nut's friction)
+       grip                   servo kp 4000 N/m, 60 N limit (wam_arm.xml): about 30 N a pad on the handle
+                              (measured); friction 1.5 gives 89 N against the driver's 7.8 N weight plus the
+                              finger's 8 N (5.6x) and about 1.4 Nm about the approach axis against the socket's
+                              0.30 Nm reaction (4.7x)
 
      Bolt axis: world -x (pointing at the robot), tip at (0.76, -0.12, 0.90): the right hand reaches the socket
-     onto the nut, and the left hand reaches a top-down pinch of the nut in the catch. -->
+     onto the nut, and the left hand a top-down pinch of the nut where it comes to rest. -->
 <mujoco model="impact_nut">
   <compiler angle="radian" meshdir="." />
   <option timestep="0.002" cone="elliptic" impratio="10" integrator="implicitfast"/>
