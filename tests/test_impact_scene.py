@@ -27,7 +27,7 @@ SCENE = ROOT / "models" / "scenes" / "impact_nut.xml"
 PITCH = 0.002  # [m per turn]
 THREAD_LENGTH = 0.018  # [m]
 TRIGGER_ON = 0.006  # [m]
-UPRIGHT_SEED = 2  # the driver stands upright and the right hand reaches its handle
+UPRIGHT_SEED = 3  # the driver stands upright and the right hand reaches its handle
 
 
 @pytest.fixture(scope="module")
@@ -111,7 +111,21 @@ def test_the_nut_does_not_turn_without_torque(scene):
     assert abs(_jq(sim, "nut/turn") - turn0) < 2e-3
 
 
-def test_torque_turns_the_nut_off_the_thread_and_it_falls_into_the_catch(scene):
+def _at_rest_off_the_bolt(sim: Simulation) -> None:
+    """The freed nut lies at rest on the table past the catch's chute, far from the bolt."""
+    scene = sim.scene
+    nut = scene.objects["nut"]
+    assert sim.touching(nut.geoms, scene.objects["table"].geoms)
+    assert not sim.touching(nut.geoms, scene.objects["bolt"].geoms)
+    bolt = sim.model.geom("bolt").id
+    clearance = min(mujoco.mj_geomDistance(sim.model, sim.data, g, bolt, 0.5, None) for g in nut.geoms)
+    assert clearance > 0.1  # [m]
+    assert np.linalg.norm(sim.data.cvel[nut.body_id]) < 1e-3
+    x, y, _ = sim.object_pose("nut")[:3, 3]
+    assert 0.55 < x < 0.64 and -0.2 < y < -0.08
+
+
+def test_torque_turns_the_nut_off_the_thread_and_it_comes_to_rest_down_the_catch(scene):
     sim = Simulation(scene, 0)
     thread = sim.mechanisms.threads["nut"]
     sim.data.qfrc_applied[_dof(sim, "nut/turn")] = 0.3
@@ -122,11 +136,8 @@ def test_torque_turns_the_nut_off_the_thread_and_it_falls_into_the_catch(scene):
     assert thread.released and thread.rise(sim.data) == pytest.approx(THREAD_LENGTH, abs=1e-3)
     assert not sim.data.eq_active[sim.model.equality("nut/hold").id]
     sim.data.qfrc_applied[:] = 0.0
-    sim.run(1.5)
-    nut = scene.objects["nut"]
-    assert sim.touching(nut.geoms, scene.objects["catch"].geoms)
-    assert not sim.touching(nut.geoms, scene.objects["bolt"].geoms)
-    assert np.linalg.norm(sim.data.cvel[nut.body_id]) < 1e-3
+    sim.run(2.0)
+    _at_rest_off_the_bolt(sim)
 
 
 # ---------------------------------------------------------------- socket on the nut, held by a test hand
@@ -191,7 +202,7 @@ def _driver_on_nut(sim: Simulation, press: float, tilt: float = 0.0) -> np.ndarr
     return T_world_socket @ tilt_T @ np.linalg.inv(_in_driver(sim.scene, "impact/socket"))
 
 
-def test_the_engaged_socket_takes_the_nut_off_and_it_rests_in_the_catch(scene):
+def test_the_engaged_socket_takes_the_nut_off_and_it_comes_to_rest_down_the_catch(scene):
     sim = Simulation(scene, 0)
     hand = _TestHand(sim)
     drive, thread = sim.mechanisms.drives["impact"], sim.mechanisms.threads["nut"]
@@ -213,14 +224,8 @@ def test_the_engaged_socket_takes_the_nut_off_and_it_rests_in_the_catch(scene):
     sim.data.qfrc_applied[:] = 0.0
     T_back = T_press.copy()
     T_back[:3, 3] -= 0.04 * T_press[:3, 0]  # retract along the barrel axis
-    hand.hold(T_back, 1.5)
-    nut = scene.objects["nut"]
-    assert sim.touching(nut.geoms, scene.objects["catch"].geoms)
-    assert not sim.touching(nut.geoms, scene.objects["bolt"].geoms)
-    bolt = sim.model.geom("bolt").id
-    clearance = min(mujoco.mj_geomDistance(sim.model, sim.data, g, bolt, 0.5, None) for g in nut.geoms)
-    assert clearance > 0.1  # [m] off the bolt and fallen into the catch below it
-    assert np.linalg.norm(sim.data.cvel[nut.body_id]) < 1e-3
+    hand.hold(T_back, 2.0)
+    _at_rest_off_the_bolt(sim)
 
 
 def test_a_socket_tilted_off_the_bolt_axis_does_not_engage(scene):
@@ -248,10 +253,20 @@ def test_the_right_arm_reaches_the_socket_onto_the_nut(scene):
 # ---------------------------------------------------------------- the real hand
 
 
-@pytest.fixture(scope="module")
-def held(scene):
+def _move(sim: Simulation, arm: str, q_to: np.ndarray, seconds: float) -> None:
+    """Ramp the arm's position servos to q_to, smoothly (a cosine profile: no velocity steps)."""
+    ctrl = sim.scene.arms[arm].ctrl_adr
+    q_from = sim.data.ctrl[ctrl].copy()
+    n = max(1, int(seconds / 0.02))
+    for i in range(1, n + 1):
+        s = 0.5 - 0.5 * np.cos(np.pi * i / n)
+        sim.data.ctrl[ctrl] = q_from + (q_to - q_from) * s
+        sim.run(0.02)
+
+
+def grasp_and_lift(scene: SceneModel, seed: int) -> tuple[Simulation, np.ndarray]:
     """The right hand grasps the upright driver's handle (trigger under the trigger finger) and lifts it."""
-    sim = Simulation(scene, UPRIGHT_SEED)
+    sim = Simulation(scene, seed)
     assert sim.pose_classes["impact"] == "upright"
     arm, ik = scene.arms["right"], ArmIK(scene, "right")
     d = sim.data
@@ -264,10 +279,15 @@ def held(scene):
         return T
 
     q_pre = None
-    for k in range(30):
-        r = ik.solve(pre(0.08), scene.home, qpos=d.qpos, restarts=3, rng=np.random.default_rng(k))
-        if r.success and checker.valid(r.q):
-            q_pre = r.q
+    rng = np.random.default_rng(0)
+    for k in range(40):  # IK from home lands the elbow in the torso for some seeds: start elsewhere too
+        start = scene.home if k == 0 else rng.uniform(arm.lower, arm.upper)
+        r = ik.solve(T_grasp, start, qpos=d.qpos)
+        if not (r.success and checker.valid(r.q)):
+            continue
+        r_pre = ik.solve(pre(0.08), r.q, qpos=d.qpos)
+        if r_pre.success and checker.valid(r_pre.q):
+            q_pre = r_pre.q
             break
     assert q_pre is not None
     d.qpos[arm.qpos_adr] = q_pre  # start from the pre-grasp (the planner's job is not under test)
@@ -275,17 +295,10 @@ def held(scene):
     mujoco.mj_forward(scene.model, d)
     sim.run(0.3)
 
-    def move(q_to: np.ndarray, seconds: float) -> None:
-        q_from = d.ctrl[arm.ctrl_adr].copy()
-        n = int(seconds / 0.02)
-        for i in range(1, n + 1):
-            d.ctrl[arm.ctrl_adr] = q_from + (q_to - q_from) * i / n
-            sim.run(0.02)
-
     q = q_pre
     for s in np.linspace(0.0, 1.0, 9)[1:]:
         q = ik.solve(pre(0.08 * (1 - s)), q, qpos=d.qpos).q
-        move(q, 0.15)
+        _move(sim, "right", q, 0.15)
     sim.run(0.3)
     d.ctrl[arm.grip_ctrl] = 0.0
     sim.run(0.6)
@@ -294,9 +307,14 @@ def held(scene):
         T = T_lift.copy()
         T[2, 3] += 0.12 * s
         q = ik.solve(T, q, qpos=d.qpos).q
-        move(q, 0.15)
+        _move(sim, "right", q, 0.15)
     sim.run(0.5)
-    return sim
+    return sim, q
+
+
+@pytest.fixture(scope="module")
+def held(scene):
+    return grasp_and_lift(scene, UPRIGHT_SEED)[0]
 
 
 def _hand_to_driver(sim: Simulation) -> np.ndarray:
@@ -429,3 +447,124 @@ def test_the_estimate_knows_the_nut_exactly_on_its_thread_and_with_noise_once_of
     while not sim.mechanisms.threads["nut"].released:
         sim.run(0.1)
     assert not np.allclose(estimator.estimate().objects["nut"], sim.object_pose("nut"), atol=1e-4)
+
+
+def test_the_real_right_hand_takes_the_nut_off_with_the_driver(scene):
+    """Grasp, carry (RRTConnect around the held driver), seat the socket, press the trigger, retract."""
+    from arms_bt.planning.collision import Held
+    from arms_bt.planning.joint_planner import JointPlanner, seed_planning
+
+    sim, q = grasp_and_lift(scene, UPRIGHT_SEED)
+    arm, ik, d = scene.arms["right"], ArmIK(scene, "right"), sim.data
+    drive, thread = sim.mechanisms.drives["impact"], sim.mechanisms.threads["nut"]
+    T_site_drv = np.linalg.inv(sim.site_pose("right")) @ sim.object_pose("impact")
+    T_drv_socket = _in_driver(scene, "impact/socket")
+
+    def command(press: float) -> np.ndarray:
+        return _driver_on_nut(sim, press) @ np.linalg.inv(T_site_drv)
+
+    seed_planning(0)
+    checker = ArmCollisionChecker(scene, "right", d.qpos.copy(), held=Held("impact", T_site_drv))
+    goal = None
+    for k in range(40):
+        r = ik.solve(command(-0.03), q, qpos=d.qpos, restarts=4, rng=np.random.default_rng(k))
+        if r.success and checker.valid(r.q):
+            goal = r.q
+            break
+    assert goal is not None
+    path = JointPlanner(arm.lower, arm.upper).plan(checker.valid, q, goal)
+    assert path.solved
+    for waypoint in path.path[1:]:
+        _move(sim, "right", waypoint, 1.0)
+    q = goal
+
+    def servo(press: float, rounds: int, settle: float) -> float:
+        """Bring the socket (read from physics) to its target: the arm sags under the driver's weight."""
+        nonlocal q
+        target = _driver_on_nut(sim, press) @ T_drv_socket
+        T_cmd = command(press)
+        for _ in range(rounds):
+            q = ik.solve(T_cmd, q, qpos=d.qpos).q
+            _move(sim, "right", q, settle / 2)
+            sim.run(settle / 2)
+            now = sim.object_pose("impact") @ T_drv_socket
+            T_cmd[:3, 3] += target[:3, 3] - now[:3, 3]
+            T_cmd[:3, :3] = target[:3, :3] @ now[:3, :3].T @ T_cmd[:3, :3]
+        return float(np.linalg.norm(target[:3, 3] - (sim.object_pose("impact") @ T_drv_socket)[:3, 3]))
+
+    assert servo(-0.03, 4, 0.3) < 0.002
+    for press in np.linspace(-0.03, 0.004, 8)[1:]:
+        servo(float(press), 3, 0.15)
+    assert drive.engaged
+    d.ctrl[arm.trigger_ctrl] = 0.040
+    start = sim.time
+    while sim.time - start < 8.0 and not thread.released:
+        sim.run(0.1)
+    assert thread.released and sim.time - start < 6.5
+    d.ctrl[arm.trigger_ctrl] = 0.0
+    T_now, axis = sim.site_pose("right"), (sim.object_pose("impact") @ T_drv_socket)[:3, 2]
+    for s in np.linspace(0.0, 1.0, 5)[1:]:  # back out along the bolt's axis
+        T_back = T_now.copy()
+        T_back[:3, 3] -= 0.04 * s * axis
+        q = ik.solve(T_back, q, qpos=d.qpos).q
+        _move(sim, "right", q, 0.25)
+    sim.run(2.0)
+    _at_rest_off_the_bolt(sim)
+    assert sim.touching(arm.pad_geoms, scene.objects["impact"].geoms) == arm.pad_geoms
+    T_now = np.linalg.inv(sim.site_pose("right")) @ sim.object_pose("impact")
+    assert np.linalg.norm(T_now[:3, 3] - T_site_drv[:3, 3]) < 0.012  # the driver crept less than 12 mm in the hand
+
+
+def test_the_left_hand_pinches_the_freed_nut_and_lifts_it(scene):
+    """The other hand picks the nut where it came to rest, with a pinch from models/manipulation/nut."""
+    import json
+
+    sim = Simulation(scene, 0)
+    sim.data.qfrc_applied[_dof(sim, "nut/turn")] = 0.3
+    while not sim.mechanisms.threads["nut"].released:
+        sim.run(0.1)
+    sim.data.qfrc_applied[:] = 0.0
+    sim.run(2.0)
+    pinch = json.loads((ROOT / "models" / "manipulation" / "nut" / "pinch_grasp.json").read_text())
+    arm, ik, d = scene.arms["left"], ArmIK(scene, "left"), sim.data
+    T_nut = sim.object_pose("nut")
+    checker = ArmCollisionChecker(scene, "left", d.qpos.copy(), ignore_objects=frozenset({"nut"}))
+    rng = np.random.default_rng(0)
+    chosen = None
+    for candidate in sorted(pinch["candidates"], key=lambda c: c["rank"]):
+        T_grasp = T_nut @ np.array(candidate["T"])
+        if T_grasp[:3, 2] @ [0.0, 0.0, -1.0] < 0.95:  # from above only
+            continue
+        for k in range(8):
+            r = ik.solve(T_grasp, scene.home if k == 0 else rng.uniform(arm.lower, arm.upper), qpos=d.qpos)
+            if r.success and checker.valid(r.q):
+                chosen = (T_grasp, r.q, candidate["grip"])
+                break
+        if chosen:
+            break
+    assert chosen is not None
+    T_grasp, q, grip = chosen
+
+    def above(h: float) -> np.ndarray:
+        T = T_grasp.copy()
+        T[2, 3] += h
+        return T
+
+    q = ik.solve(above(0.1), q, qpos=d.qpos).q
+    d.qpos[arm.qpos_adr] = q  # start above the nut (the planner's part is not under test)
+    d.ctrl[arm.ctrl_adr] = q
+    mujoco.mj_forward(scene.model, d)
+    for h in np.linspace(0.1, 0.0, 6)[1:]:
+        q = ik.solve(above(float(h)), q, qpos=d.qpos).q
+        _move(sim, "left", q, 0.2)
+    sim.run(0.3)
+    d.ctrl[arm.grip_ctrl] = grip
+    sim.run(0.6)
+    z0 = sim.object_pose("nut")[2, 3]
+    for h in np.linspace(0.0, 0.1, 6)[1:]:
+        q = ik.solve(above(float(h)), q, qpos=d.qpos).q
+        _move(sim, "left", q, 0.2)
+    sim.run(0.5)
+    nut = scene.objects["nut"]
+    assert sim.touching(arm.pad_geoms, nut.geoms) == arm.pad_geoms
+    assert sim.object_pose("nut")[2, 3] - z0 > 0.09

@@ -29,7 +29,9 @@ The impact_nut scene (models/scenes/impact_nut.xml), all from its MJCF:
   how far past the face to command the seat so that the float engages.
 - nut/pinch_grasp.json: the nut lying on a face (approach along its axis,
   closing across flats) and lying on a flat (approach onto the opposite
-  flat, closing along its axis), the fingertips 6 mm clear of the support.
+  flat, closing along its axis), the fingertips 6 mm clear of the support;
+  each candidate's ``grip`` is the grip servo target [m] that squeezes it
+  gently (closed fully, the pads tip the nut out).
 - nut/place.json: the nut lying on a face, in the tray.
 """
 
@@ -51,6 +53,7 @@ PAD_FACE_RETRACTED = 0.054  # [m] the trigger finger's pad face, retracted, is t
 TIP_CLEARANCE = 0.006  # [m] fingertips above the support in a pinch
 SOCKET_APPROACH = 0.04  # [m]
 SOCKET_PRESS = 0.004  # [m]
+SQUEEZE = 0.003  # [m] a pinch's grip target inside the faces it closes on
 OUT = ROOT / "models" / "manipulation"
 PREGRASP = 0.10  # [m]
 TOP_GRASP_HEIGHT = 0.01  # [m] tool site above the box centre in a top grasp
@@ -208,10 +211,10 @@ def impact_sets() -> dict[Path, dict]:
     places = []
     # where the right hand reaches both the tool-use grasp and, holding it so, the nut (a sweep of W_model
     # over table positions and yaws): in front of the right shoulder, short of the fixture's catch
-    cells = [(x, y) for x in (0.0, 0.05) for y in (-0.4, -0.35, -0.3, -0.25)]
-    cells.sort(key=lambda c: (round((c[0] - 0.03) ** 2 + (c[1] + 0.35) ** 2, 9), c))
+    cells = [(x, y) for x in (-0.11, -0.05) for y in (-0.42, -0.36, -0.3)]
+    cells.sort(key=lambda c: (round((c[0] + 0.07) ** 2 + (c[1] + 0.36) ** 2, 9), c))
     for x, y in cells:
-        for yaw in (-0.9, -0.6, 0.0, 0.3):
+        for yaw in (0.3, 0.5, 0.7, -0.9):
             rot = _rot("z", yaw) @ R0.reshape(3, 3)
             places.append({"id": f"upright_at_{x:+.3f}_{y:+.3f}_yaw{int(round(np.degrees(yaw))):+d}", "rank": len(places),
                            "T": T(rot, [x, y, z_world - table_top + PLACE_CLEARANCE]), "approach": PLACE_APPROACH, "lift": RETREAT})
@@ -235,17 +238,19 @@ def impact_sets() -> dict[Path, dict]:
     pinches = []
     for face, sign in (("face_up", 1.0), ("face_down", -1.0)):  # lying on a face: approach along -+z
         approach = np.array([0.0, 0.0, -sign])
-        depth = half_thick + TIP_CLEARANCE - PAD_REACH  # site along the approach from the centre (negative: short of it)
+        depth = half_thick - TIP_CLEARANCE - PAD_REACH  # site along the approach from the centre (negative: short of it)
         for k in range(3):
             closing = np.array([np.cos(k * np.pi / 3), np.sin(k * np.pi / 3), 0.0])
-            pinches.append({"id": f"{face}_flats{k * 60:03d}", "rank": len(pinches),
+            pinches.append({"id": f"{face}_flats{k * 60:03d}", "rank": len(pinches), "grip": round(apothem - SQUEEZE, 6),
                             "T": T(site_frame(approach, closing), depth * approach), "approach": PREGRASP, "lift": LIFT})
     for k in range(6):  # lying on a flat: approach onto the opposite flat, closing along the axis
         n = np.array([np.cos(k * np.pi / 3), np.sin(k * np.pi / 3), 0.0])
         approach = -n
-        depth = apothem + TIP_CLEARANCE - PAD_REACH
-        pinches.append({"id": f"on_flat_{k * 60:03d}", "rank": len(pinches),
+        depth = apothem - TIP_CLEARANCE - PAD_REACH
+        pinches.append({"id": f"on_flat_{k * 60:03d}", "rank": len(pinches), "grip": round(half_thick - SQUEEZE, 6),
                         "T": T(site_frame(approach, np.array([0.0, 0.0, 1.0])), depth * approach), "approach": PREGRASP, "lift": LIFT})
+    # each pinch's "grip": a gentle squeeze, the grip servo's target SQUEEZE inside the faces it closes on
+    # (about 12 N with kp 4000); closed fully (60 N) the pads, reaching only the nut's upper half, tip it out
     files[OUT / "nut" / "pinch_grasp.json"] = {**_header("nut", "pinch_grasp"), "apothem": apothem, "half_thickness": half_thick,
                                                "candidates": pinches}
     floor, wall = m.geom("tray_floor"), m.geom("tray_wall_px")

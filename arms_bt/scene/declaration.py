@@ -21,11 +21,10 @@ Roles are among ``surface`` (things are placed on it), ``movable`` (it can
 be grasped and carried), ``tool`` (it has a working end), ``nut`` (it turns
 off a bolt) and ``fixture`` (fixed, it holds something).
 
-A nut declares the object it is threaded on and, optionally, the surface
-where it comes to rest once it is off (what W_model predicts)::
+A nut declares the object it is threaded on (and the scene may have a site
+``NUT_rest`` where it comes to rest once it is off, which W_model predicts)::
 
       <text name="arms_bt:thread:nut" data="bolt"/>
-      <text name="arms_bt:catch:nut" data="catch"/>
 
 A movable object may declare classes of resting poses that ``--seed`` draws
 from (one class uniformly at random, then x, y and yaw from its seed
@@ -93,7 +92,6 @@ class SceneDeclaration:
     roles: Mapping[str, frozenset[str]] = field(default_factory=lambda: MappingProxyType({}))
     pose_classes: Mapping[str, tuple[PoseClass, ...]] = field(default_factory=lambda: MappingProxyType({}))
     threads: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))  # nut -> the object it is threaded on
-    catches: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))  # nut -> where it comes to rest when off
 
 
 def _iter_custom(path: Path, root_dir: Path, seen: set[Path]) -> Iterator[tuple[Path, ET.Element]]:
@@ -242,15 +240,15 @@ def load_declaration(path: Path) -> SceneDeclaration:
         ranges[obj] = _seed_range(path, obj, data)
     roles = _roles(path, objects, movable, texts)
     classes = _pose_classes(path, movable, texts, numerics)
-    threads, catches = (_pairs(path, kind, objects, texts) for kind in ("thread", "catch"))
+    threads = _pairs(path, "thread", objects, texts)
     return SceneDeclaration(
         path.stem, path, arms, objects, movable, MappingProxyType(ranges),
-        MappingProxyType(roles), MappingProxyType(classes), MappingProxyType(threads), MappingProxyType(catches),
+        MappingProxyType(roles), MappingProxyType(classes), MappingProxyType(threads),
     )
 
 
 def _pairs(path: Path, kind: str, objects: tuple[str, ...], texts: dict[str, str]) -> dict[str, str]:
-    """``arms_bt:KIND:A`` = ``B`` declarations, both objects of the scene (thread: the nut A is on B; catch: A comes to rest on B)."""
+    """``arms_bt:KIND:A`` = ``B`` declarations, both objects of the scene (thread: the nut A is on B)."""
     out = {}
     for key, data in texts.items():
         if key.startswith(kind + ":"):

@@ -161,6 +161,15 @@ class SceneModel:
         T_ws[:3, :3], T_ws[:3, 3] = d.site_xmat[s].reshape(3, 3), d.site_xpos[s]
         return np.linalg.inv(T_wb) @ T_ws
 
+    def site_at_rest(self, site: str) -> NDArray[np.float64] | None:
+        """T_world_site of a fixed site at the scene's rest configuration, or None if there is none of that name."""
+        s = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, site)
+        if s < 0:
+            return None
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = self._rest.site_xmat[s].reshape(3, 3), self._rest.site_xpos[s]
+        return T
+
     def numeric(self, name: str) -> NDArray[np.float64]:
         """A ``<numeric>`` of the scene's ``<custom>`` (``arms_bt:...``); InputError naming it if missing."""
         value = self._custom_numeric(name, np.empty(0))

@@ -11,7 +11,7 @@ trigger finger pressing the trigger, follow the nut as it rises (the socket
 turns it through the tool's own mechanism, which alone runs the socket motor)
 until the nut leaves the thread; release the trigger; retreat along the axis.
 On W_model the end-condition is the linkage list without (NUT, its bolt) and
-the nut resting on the catch below the bolt's tip; in physics it is read from
+the nut where the scene's site ``NUT_rest`` says it comes to rest; in physics it is read from
 MuJoCo: the nut's thread released, the nut clear of the bolt's tip by
 CLEAR_OF_TIP, and no nut-bolt contact.
 """
@@ -96,13 +96,10 @@ class RemoveNut(Behaviour):
         )
 
     def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
-        tool, nut = objects
-        catch = scene.declaration.catches.get(nut)
+        nut = objects[1]
         w = world.without_link(nut)
-        if catch is not None:  # where the freed nut comes to rest: flat on the catch's surface, at its middle
-            T = world.objects[catch] @ scene.surfaces[catch] @ pose.translation(0.0, 0.0, nut_half_thickness(scene, nut))
-            w = w.with_object(nut, T)
-        return w
+        rest = scene.site_at_rest(f"{nut}_rest")  # where the scene says the freed nut comes to rest
+        return w.with_object(nut, rest) if rest is not None else w
 
     def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
         return nut_removed(sim, objects[1])
