@@ -1,17 +1,22 @@
-"""Collision checking of one arm against the world with coal.
+"""Collision checking of one arm against the world: a compiled sphere test, coal where it cannot decide.
 
 The shapes are MuJoCo's own collision primitives (boxes, capsules, spheres,
-cylinders, the floor plane) turned into coal geometries, so coal and MuJoCo
-check the same shapes, and the pairs checked are those MuJoCo would check
-(same body, parent-child, contype/conaffinity and <exclude> filtering).
-Forward kinematics is MuJoCo's ``mj_kinematics`` on a private MjData.
+cylinders, the floor plane); the pairs checked are those MuJoCo would check
+(same body, parent-child, contype/conaffinity and <exclude> filtering) less
+the robot's never-in-collision pairs (``bounds.load_bounds``).
 
-Broad phase: coal's broad-phase managers need each moving object's transform
-and AABB pushed from Python on every check (three calls per geom), which cost
-three quarters of a check here. Instead one vectorised NumPy pass over
-MuJoCo's bounding spheres (``geom_rbound``) keeps only the pairs that can
-touch; coal's narrow phase (precomputed ``ComputeCollision`` functors) then
-decides those pairs exactly.
+A check of a batch of states (``first_invalid``, ``check_motion``) runs in
+the compiled kernel (``kernel.py``): forward kinematics of the moving
+bodies for every state, then each pair is proved clear by conservative
+outer spheres or proved in contact by inner spheres; only the pairs that
+neither proves go to coal's exact narrow phase (precomputed
+``ComputeCollision`` functors), so the answer is coal's exact one near
+contact (grasps touch their object).
+
+Design for what comes next: the moving bodies are found from the planned
+joints (every body below a planned joint, a third finger included), the
+state may hold several arms' joints (``planned`` arms), and a held object's
+geoms move with the hand's site.
 """
 
 from __future__ import annotations
@@ -23,6 +28,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from arms_bt.planning import kernel
+from arms_bt.planning.bounds import fit_spheres, load_bounds, sphere_sizes_match
 from arms_bt.scene.model import SceneModel
 from arms_bt.world.pose import Mat4
 
@@ -74,12 +81,6 @@ def collidable_geoms(model: mujoco.MjModel) -> list[int]:
     return [g for g in range(model.ngeom) if model.geom_contype[g] or model.geom_conaffinity[g]]
 
 
-def _as_slice(index: NDArray[np.int64]) -> slice | NDArray[np.int64]:
-    if len(index) and np.all(np.diff(index) == 1):
-        return slice(int(index[0]), int(index[-1]) + 1)
-    return index
-
-
 def _pose(d: mujoco.MjData, i: int, body: bool = False) -> Mat4:
     T = np.eye(4)
     T[:3, :3] = (d.xmat if body else d.geom_xmat)[i].reshape(3, 3)
@@ -87,12 +88,33 @@ def _pose(d: mujoco.MjData, i: int, body: bool = False) -> Mat4:
     return T
 
 
+def _local(m: mujoco.MjModel, body: int) -> Mat4:
+    T = np.eye(4)
+    R = np.empty(9)
+    mujoco.mju_quat2Mat(R, m.body_quat[body])
+    T[:3, :3], T[:3, 3] = R.reshape(3, 3), m.body_pos[body]
+    return T
+
+
+def _geom_local(m: mujoco.MjModel, g: int) -> Mat4:
+    T = np.eye(4)
+    R = np.empty(9)
+    mujoco.mju_quat2Mat(R, m.geom_quat[g])
+    T[:3, :3], T[:3, 3] = R.reshape(3, 3), m.geom_pos[g]
+    return T
+
+
+def _row(T: Mat4) -> list[float]:
+    return [*T[:3, 3], *T[:3, :3].reshape(9)]
+
+
 class ArmCollisionChecker:
     """Is the arm collision-free at joint values q (7,), given the rest of the scene?
 
     The rest of the scene (the other arm, objects) is fixed at ``qpos`` for the
     checker's lifetime; build one per planning query. ``ignore_objects`` are
-    left out entirely (the object a grasp is about to touch, say).
+    left out entirely (the object a grasp is about to touch, say). ``checks``
+    counts the states checked, one per state of a batch.
     """
 
     def __init__(
@@ -102,111 +124,200 @@ class ArmCollisionChecker:
     ) -> None:
         m = scene.model
         self.scene, self.arm, self.margin = scene, scene.arms[arm], margin
-        self._site = self.arm.site_id
-        self._data = d = mujoco.MjData(m)
+        d = mujoco.MjData(m)
         d.qpos[:] = qpos
         mujoco.mj_kinematics(m, d)
-        held_geoms = scene.objects[held.object].geoms if held else frozenset()
+        planned = [int(a) for a in self.arm.qpos_adr]  # state index i drives qpos[planned[i]]
+        self.dof = len(planned)
+        bodies = self._moving_bodies(m, d, qpos, planned)
+        held_geoms = sorted(scene.objects[held.object].geoms) if held else []
         ignored = set(held_geoms).union(*(scene.objects[n].geoms for n in ignore_objects))
-        self._arm_geoms = [g for g in collidable_geoms(m) if g in self.arm.geoms]
-        static = [g for g in collidable_geoms(m) if g not in self.arm.geoms and g not in ignored and coal_shape(m, g) is not None]
-        # Held geoms: fixed transforms from the tool site.
-        self._held_T: list[Mat4] = []
+        moving = {b for b in bodies}
+        collidable = [g for g in collidable_geoms(m) if coal_shape(m, g) is not None]
+        arm_geoms = [g for g in collidable if int(m.geom_bodyid[g]) in moving]
+        static = [g for g in collidable if int(m.geom_bodyid[g]) not in moving and g not in ignored]
+        stored, never_names = load_bounds()
+        name = {g: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(m.ngeom)}
+
+        def never(a: int, b: int) -> bool:
+            return frozenset((name[a], name[b])) in never_names
+
+        row_of = {b: i for i, b in enumerate(bodies)}
+        geom_f, geom_i, spheres = [], [], []
+        self._shapes = shapes = {g: coal_shape(m, g) for g in arm_geoms + held_geoms + static}
+
+        def add_mover(body_row: int, T_body_geom: Mat4, g: int, sph: NDArray[np.float64]) -> None:
+            geom_f.append(_row(T_body_geom) + [float(m.geom_rbound[g])])
+            geom_i.append([body_row, sum(len(s) for s in spheres), len(sph)])
+            spheres.append(sph)
+
+        for g in arm_geoms:
+            t, size = int(m.geom_type[g]), m.geom_size[g]
+            sph = stored.get(name[g])
+            if sph is None or not sphere_sizes_match(sph, t, size):
+                sph = fit_spheres(t, size)
+            add_mover(row_of[int(m.geom_bodyid[g])], _geom_local(m, g), g, sph)
         if held:
-            T_world_body = _pose(d, scene.objects[held.object].body_id, body=True)
-            self._held_T = [held.T_site_object @ np.linalg.inv(T_world_body) @ _pose(d, g) for g in sorted(held_geoms)]
-        held_list = sorted(held_geoms)
-        movers = self._arm_geoms + held_list  # index i < n_arm: an arm geom; else a held geom
-        self._n_arm = len(self._arm_geoms)
-        # ComputeCollision keeps raw pointers to the shapes: they must live as long as the checker.
-        self._shapes = shapes = {g: coal_shape(m, g) for g in movers + static}
+            site = self.arm.site_id
+            site_body = int(m.site_bodyid[site])
+            T_body_site = np.linalg.inv(_pose(d, site_body, body=True)) @ _pose_site(d, site)
+            T_object_world = np.linalg.inv(_pose(d, scene.objects[held.object].body_id, body=True))
+            for g in held_geoms:
+                T = T_body_site @ held.T_site_object @ T_object_world @ _pose(d, g)
+                add_mover(row_of[site_body], T, g, fit_spheres(int(m.geom_type[g]), m.geom_size[g]))
+        movers = arm_geoms + held_geoms
+        n_arm = len(arm_geoms)
         hand = self.arm.hand_geoms
-        n_mov, ns = len(movers), len(static)
-        # One flat list of candidate pairs (a, b) over the point buffer [movers..., statics...].
-        pairs = [(i, j) for i, a in enumerate(self._arm_geoms) for j, b in enumerate(self._arm_geoms)
-                 if i < j and mujoco_checks_pair(m, a, b)]
-        pairs += [(i, self._n_arm + k) for i, a in enumerate(self._arm_geoms) if a not in hand for k in range(len(held_list))]
-        planes = {j for j, g in enumerate(static) if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE}
-        pairs += [(i, n_mov + j) for i in range(n_mov) for j in range(ns) if j not in planes]
-        plane_pairs = [(i, j) for i in range(n_mov) for j in sorted(planes)]
-        rb = np.concatenate([[m.geom_rbound[g] for g in movers], [m.geom_rbound[g] for g in static]])
-        self._buf = np.zeros((n_mov + ns, 3))
-        self._buf[n_mov:] = d.geom_xpos[static].reshape(-1, 3)
-        # Planes (the floor) by signed distance: mover i may touch plane p when n_p . c_i < offset_p + rbound_i + margin.
-        plane_ids = sorted(planes)
-        self._plane_normals = np.array([d.geom_xmat[static[j]].reshape(3, 3)[:, 2] for j in plane_ids]).reshape(-1, 3)
-        offsets = np.array([d.geom_xpos[static[j]] @ n for j, n in zip(plane_ids, self._plane_normals)])
-        self._plane_reach = offsets[None, :] + rb[:n_mov, None] + margin  # (mover, plane), row-major as plane_pairs
-        geom_of = movers + static
-        self._fns = [coal.ComputeCollision(shapes[geom_of[a]], shapes[geom_of[b]]) for a, b in pairs]
-        self._plane_fns = [coal.ComputeCollision(shapes[movers[a]], shapes[static[j]]) for a, j in plane_pairs]
-        self._plane_j = [n_mov + j for _, j in plane_pairs]
-        self._plane_a = [a for a, _ in plane_pairs]
-        # The pairs as a (mover, point) matrix: reach2 is the squared distance of their bounding spheres
-        # (-1 where a pair is not checked), pair_index the pair's number in self._fns.
-        self._reach2 = np.full((n_mov, n_mov + ns), -1.0)
-        index = np.full((n_mov, n_mov + ns), -1, dtype=int)
-        for k, (a, b) in enumerate(pairs):
-            self._reach2[a, b] = (rb[a] + rb[b] + margin) ** 2
-            index[a, b] = k
-        self._pair_index = index
-        # slices where the arm's joints and geoms are contiguous (they are for an attached arm), else index arrays
-        self._qpos_slice = _as_slice(self.arm.qpos_adr)
-        self._arm_rows = _as_slice(np.array(self._arm_geoms, dtype=int))
-        self._sq = np.einsum("ij,ij->i", self._buf, self._buf)
-        self._pair_list = pairs
-        self._static_tf = {n_mov + j: coal.Transform3s(d.geom_xmat[g].reshape(3, 3), d.geom_xpos[g].copy()) for j, g in enumerate(static)}
-        # One transform per mover, updated in place (five times cheaper than a new Transform3s) when first needed in a check.
-        self._mover_tf = [coal.Transform3s() for _ in range(n_mov)]
-        self._mover_stamp = [-1] * n_mov
-        self._n_mov = n_mov
+        pairs: list[tuple[int, int]] = []  # kernel encoding: (mover, static row) or (mover, -other mover - 1)
+        for i, a in enumerate(arm_geoms):
+            for j in range(i + 1, n_arm):
+                if mujoco_checks_pair(m, a, arm_geoms[j]) and not never(a, arm_geoms[j]):
+                    pairs.append((i, -j - 1))
+        for i, a in enumerate(arm_geoms):
+            if a not in hand:
+                pairs += [(i, -(n_arm + k) - 1) for k in range(len(held_geoms))]
+        for i, a in enumerate(movers):
+            for j, b in enumerate(static):
+                if i >= n_arm or (mujoco_checks_pair(m, a, b) and not never(a, b)):
+                    pairs.append((i, j))
+        self._pairs = pairs
+        self._movers, self._static = movers, static
+        # Kernel arrays.
+        self._body_f = np.array(self._body_rows, dtype=float).reshape(-1, 20)
+        self._body_i = np.array(self._body_ints, dtype=np.int64).reshape(-1, 3)
+        self._geom_f = np.array(geom_f, dtype=float).reshape(-1, 13)
+        self._geom_i = np.array(geom_i, dtype=np.int64).reshape(-1, 3)
+        self._sph = np.concatenate(spheres) if spheres else np.zeros((0, 5))
+        stat_f = [[*d.geom_xpos[g], *d.geom_xmat[g], *m.geom_size[g], float(m.geom_rbound[g])] for g in static]
+        self._stat_f = np.array(stat_f, dtype=float).reshape(-1, 16)
+        self._stat_i = np.array([int(m.geom_type[g]) for g in static], dtype=np.int64)
+        self._pair_i = np.array(pairs, dtype=np.int64).reshape(-1, 2)
+        self._gpose = np.zeros((len(movers), 12))
+        self._undecided = np.zeros(len(pairs), dtype=np.int64)
+        self._q1 = np.zeros((1, self.dof))
+        self._q_edge = np.zeros(self.dof)
+        # Exact narrow phase: ComputeCollision keeps raw pointers to the shapes, which live as long as the checker.
+        self._fns = [coal.ComputeCollision(shapes[movers[a]], shapes[movers[-b - 1]] if b < 0 else shapes[static[b]]) for a, b in pairs]
+        self._static_tf = [coal.Transform3s(d.geom_xmat[g].reshape(3, 3), d.geom_xpos[g].copy()) for g in static]
+        self._mover_tf = [coal.Transform3s() for _ in movers]
         self._request = coal.CollisionRequest()
         self._request.security_margin = margin
         self._result = coal.CollisionResult()
         self.checks = 0
+        self.exact_calls = 0  # states that needed coal
 
-    def _rotation(self, i: int) -> NDArray[np.float64]:
-        d = self._data
-        if i < self._n_arm:
-            return d.geom_xmat[self._arm_geoms[i]].reshape(3, 3)
-        return d.site_xmat[self._site].reshape(3, 3) @ self._held_T[i - self._n_arm][:3, :3]
+    def _moving_bodies(self, m: mujoco.MjModel, d: mujoco.MjData, qpos: NDArray[np.float64], planned: list[int]) -> list[int]:
+        """Bodies below a planned joint, parents first, with their kernel rows (self._body_rows/_body_ints)."""
+        index = {adr: i for i, adr in enumerate(planned)}
+        moving: list[int] = []
+        rows: list[list[float]] = []
+        ints: list[list[int]] = []
+        row_of: dict[int, int] = {}
+        for b in range(1, m.nbody):
+            joints = range(int(m.body_jntadr[b]), int(m.body_jntadr[b]) + int(m.body_jntnum[b]))
+            drives = any(int(m.jnt_qposadr[j]) in index for j in joints)
+            parent = int(m.body_parentid[b])
+            if not drives and parent not in row_of:
+                continue
+            if len(joints) > 1 or any(int(m.jnt_type[j]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)) for j in joints):
+                raise ValueError(f"body {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b)}: only one hinge or slide joint per moving body")
+            T = _local(m, b)
+            if parent not in row_of:
+                T = _pose(d, parent, body=True) @ T
+            row = _row(T)
+            if joints:
+                j = joints[0]
+                adr = int(m.jnt_qposadr[j])
+                kind = 1 if int(m.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_HINGE) else 2
+                row += [*m.jnt_axis[j], *m.jnt_pos[j], float(qpos[adr]), float(m.qpos0[adr])]
+                ints.append([row_of.get(parent, -1), kind, index.get(adr, -1)])
+            else:
+                row += [0.0] * 8
+                ints.append([row_of.get(parent, -1), 0, -1])
+            row_of[b] = len(moving)
+            moving.append(b)
+            rows.append(row)
+        self._body_rows, self._body_ints = rows, ints
+        return moving
 
-    def _transform(self, i: int) -> coal.Transform3s:
-        if i >= self._n_mov:
-            return self._static_tf[i]
+    # -- exact narrow phase for the pairs the kernel left undecided ------------------------------------------
+
+    def _tf(self, i: int) -> coal.Transform3s:
         tf = self._mover_tf[i]
-        if self._mover_stamp[i] != self.checks:
-            tf.setTransform(self._rotation(i), self._buf[i])
-            self._mover_stamp[i] = self.checks
+        p = self._gpose[i]
+        tf.setTransform(p[:9].reshape(3, 3), p[9:])
         return tf
+
+    def _exact_clear(self) -> bool:
+        self.exact_calls += 1
+        request, result = self._request, self._result
+        for k in np.flatnonzero(self._undecided).tolist():
+            a, b = self._pairs[k]
+            tb = self._tf(-b - 1) if b < 0 else self._static_tf[b]
+            if self._fns[k](self._tf(a), tb, request, result):
+                result.clear()
+                return False
+        return True
+
+    def _kernel_states(self, Q: NDArray[np.float64], start: int) -> tuple[int, int]:
+        return kernel.check_states(Q, start, self._body_f, self._body_i, self._geom_f, self._geom_i, self._sph,
+                                   self._stat_f, self._stat_i, self._pair_i, self.margin, self._gpose, self._undecided)
+
+    # -- the checks -------------------------------------------------------------------------------------------
 
     def valid(self, q: NDArray[np.float64]) -> bool:
         """True when the arm (and what it holds) keeps ``margin`` from everything at q."""
         self.checks += 1
-        d, buf = self._data, self._buf
-        d.qpos[self._qpos_slice] = q
-        mujoco.mj_kinematics(self.scene.model, d)
-        buf[: self._n_arm] = d.geom_xpos[self._arm_rows]
-        if self._held_T:
-            R_s, p_s = d.site_xmat[self._site].reshape(3, 3), d.site_xpos[self._site]
-            for k, T in enumerate(self._held_T):
-                buf[self._n_arm + k] = R_s @ T[:3, 3] + p_s
-        n = self._n_mov
-        sq = self._sq  # squared norms of all points: statics fixed, movers refreshed here
-        movers = buf[:n]
-        sq[:n] = np.einsum("ij,ij->i", movers, movers)
-        d2 = sq[:n, None] + sq[None, :] - 2.0 * (movers @ buf.T)  # |a - b|^2 for every mover a and point b
-        near = self._pair_index[d2 < self._reach2].tolist()
-        request, result, tf = self._request, self._result, self._transform
-        # The result is empty on entry: it is cleared only after a hit, right before returning.
-        for k in near:
-            a, b = self._pair_list[k]
-            if self._fns[k](tf(a), tf(b), request, result):
-                result.clear()
-                return False
-        if self._plane_fns:
-            for k in np.flatnonzero(movers @ self._plane_normals.T < self._plane_reach).tolist():
-                if self._plane_fns[k](tf(self._plane_a[k]), self._static_tf[self._plane_j[k]], request, result):
-                    result.clear()
-                    return False
-        return True
+        self._q1[0] = q
+        _, status = self._kernel_states(self._q1, 0)
+        if status == kernel.CLEAR:
+            return True
+        return status == kernel.UNDECIDED and self._exact_clear()
+
+    def first_invalid(self, Q: NDArray[np.float64]) -> int:
+        """Index of the first invalid row of Q (n, dof), checked in order, or n when all are valid."""
+        Q = np.ascontiguousarray(Q, dtype=float)
+        start = 0
+        while True:
+            r, status = self._kernel_states(Q, start)
+            if status == kernel.CLEAR:
+                self.checks += len(Q) - start
+                return len(Q)
+            self.checks += r + 1 - start
+            if status == kernel.HIT or not self._exact_clear():
+                return int(r)
+            start = r + 1
+
+    def valid_batch(self, Q: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Validity of every row of Q (n, dof)."""
+        Q = np.ascontiguousarray(Q, dtype=float)
+        out = np.ones(len(Q), dtype=bool)
+        start = 0
+        while start < len(Q):
+            r = self.first_invalid(Q[start:]) + start
+            if r < len(Q):
+                out[r] = False
+            start = r + 1
+        return out
+
+    def check_motion(self, qa: NDArray[np.float64], qb: NDArray[np.float64], ts: NDArray[np.float64]) -> tuple[bool, int]:
+        """Whether qa + (qb - qa) t is valid for every t of ts (checked in that order): (valid, states checked)."""
+        start, n = 0, len(ts)
+        while True:
+            r, status = kernel.check_edge(qa, qb, ts, start, self._body_f, self._body_i, self._geom_f, self._geom_i, self._sph,
+                                          self._stat_f, self._stat_i, self._pair_i, self.margin, self._gpose, self._undecided,
+                                          self._q_edge)
+            if status == kernel.CLEAR:
+                self.checks += n - start
+                return True, n
+            self.checks += r + 1 - start
+            if status == kernel.HIT or not self._exact_clear():
+                return False, int(r) + 1
+            start = r + 1
+
+
+def _pose_site(d: mujoco.MjData, site: int) -> Mat4:
+    T = np.eye(4)
+    T[:3, :3] = d.site_xmat[site].reshape(3, 3)
+    T[:3, 3] = d.site_xpos[site]
+    return T

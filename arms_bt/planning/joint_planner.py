@@ -19,10 +19,13 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
+from arms_bt.planning.validity import EdgeValidator, batch_checker_of, state_validity
+
 DEFAULT_MAX_CHECKS = 40_000
 DEFAULT_TIMEOUT = 2.0  # [s] outer wall-clock guard
 RESOLUTION = 0.05  # [rad] validity-check spacing while planning (about MoveIt's default share of the extent)
 FINE_RESOLUTION = 0.01  # [rad] the final path is re-checked at this spacing before it is returned
+RRT_CONNECT_CHECKS = 2_000  # RRTConnect's share of the budget; what it has not solved by then goes to LBKPIECE1
 
 _seeded: list[int] = []
 
@@ -79,15 +82,8 @@ class JointPlanner:
     ) -> PathResult:
         t0 = time.perf_counter()
         counter = [0]
-        buf = np.empty(self.dim)
-
-        dim = self.dim
-
-        def check(state: ob.State) -> bool:
-            counter[0] += 1
-            buf[:] = state[0:dim]  # one slice read of the state's values
-            return bool(valid(buf))
-
+        check = state_validity(valid, self.dim, counter)
+        batch = batch_checker_of(valid)
         if not valid(np.asarray(q_start, float)):
             return PathResult(False, np.empty((0, self.dim)), time.perf_counter() - t0, 1, "start in collision")
         if not valid(np.asarray(q_goal, float)):
@@ -102,6 +98,9 @@ class JointPlanner:
         ss.setStateValidityChecker(check)
         si = ss.getSpaceInformation()
         si.setStateValidityCheckingResolution(resolution / space.getMaximumExtent())
+        edges = EdgeValidator(si, batch, self.dim, resolution, counter) if batch is not None else None
+        if edges is not None:  # whole edges in one call of the compiled checker (kept referenced while planning)
+            si.setMotionValidator(edges)
         ss.setPlanner(og.RRTConnect(si))
         start, goal = space.allocState(), space.allocState()
         for i in range(self.dim):
@@ -109,8 +108,16 @@ class JointPlanner:
             goal[i] = float(q_goal[i])
         ss.setStartAndGoalStates(start, goal)
         deadline = t0 + timeout
-        ptc = ob.PlannerTerminationCondition(lambda: counter[0] >= max_checks or time.perf_counter() > deadline)
-        status = ss.solve(ptc)
+        # Two query classes: most pairs RRTConnect connects within a few hundred checks; the rest lie in
+        # narrow passages (the arm folded around the torso or reaching across it), where RRTConnect's
+        # trees grow for 50k-400k checks, and where LBKPIECE1 (lazy edges, a grid over a projection
+        # that drives expansion into the less explored cells) connects in a few thousand.
+        first = min(max_checks, RRT_CONNECT_CHECKS)
+        status = ss.solve(ob.PlannerTerminationCondition(lambda: counter[0] >= first or time.perf_counter() > deadline))
+        if not ss.haveExactSolutionPath() and counter[0] < max_checks and time.perf_counter() <= deadline:
+            ss.clear()
+            ss.setPlanner(og.LBKPIECE1(si))
+            status = ss.solve(ob.PlannerTerminationCondition(lambda: counter[0] >= max_checks or time.perf_counter() > deadline))
         if not ss.haveExactSolutionPath():
             why = "no path within budget" if counter[0] >= max_checks or time.perf_counter() > deadline else f"no path ({status})"
             return PathResult(False, np.empty((0, self.dim)), time.perf_counter() - t0, counter[0], why)
@@ -124,7 +131,14 @@ class JointPlanner:
 
 
 def _path_valid(path: NDArray[np.float64], valid: Callable[[NDArray[np.float64]], bool], step: float) -> bool:
+    batch = batch_checker_of(valid)
     for a, b in zip(path[:-1], path[1:]):
+        if batch is not None:
+            n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
+            interior = a + (b - a) * (np.arange(1, n)[:, None] / n)
+            if batch.first_invalid(interior) < len(interior):
+                return False
+            continue
         n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
         if not all(valid(a + (b - a) * (i / n)) for i in range(1, n)):
             return False
