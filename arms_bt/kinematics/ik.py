@@ -1,12 +1,22 @@
 """Inverse kinematics of one arm's tool-centre site with mink.
 
-The whole scene model is kept (so FK matches physics exactly); every degree of
-freedom that is not the arm's is frozen with mink's DofFreezingTask used as a
-hard constraint, which mink solves as if those DOFs were deleted.
+mink works on the scene's own MJCF with every joint that is not the arm's
+removed (MjSpec), so its QP has the arm's seven variables only; the site's
+forward kinematics is the scene's exactly (the same body chain), which
+``fk`` computes on the whole scene model.
+
+Convergence: the first attempt starts from the caller's q_start; when
+restarts are allowed, it starts instead from whichever is nearer the target
+of q_start and the nearest entry of a seed table (forward kinematics of
+SEED_TABLE_SIZE joint values drawn with a fixed seed, built on first use),
+and the next attempts take the next-nearest seeds, then uniform draws from
+the caller's rng. An attempt that is still far after CHEAP_ITERATIONS steps
+is abandoned, so restarts are cheap.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mink
@@ -15,10 +25,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from arms_bt.scene.model import ArmInfo, SceneModel
-from arms_bt.world.pose import Mat4, angle_between
+from arms_bt.world.pose import Mat4
 
 POSITION_TOL = 1e-3  # [m]
 ORIENTATION_TOL = 1e-2  # [rad]
+SEED_TABLE_SIZE = 4096
+SEED_TABLE_SEED = 424242  # not a seed any benchmark or test draws its targets from
+SEED_ORIENTATION_WEIGHT = 0.2  # [m/rad] pose distance = position error + this x rotation angle
+SEEDS_TRIED = 8  # restarts beyond these draw uniformly from the caller's rng
+CHEAP_ITERATIONS = 5  # an attempt still this far after so many steps is abandoned:
+CHEAP_POSITION = 0.01  # [m]
+CHEAP_ORIENTATION = 0.1  # [rad]
+CHEAP_MAX_ITERATIONS = 10  # and any attempt but the last stops after this many,
+STALL = 0.9  # or as soon as a step leaves more than this share of the error (a joint held at its limit)
+DAMPING = 1e-4  # mink's Levenberg-Marquardt damping of the frame task and the QP's regularisation
+ORIENTATION_COST = 0.5  # [1/rad] against position_cost 1 [1/m]
 
 
 @dataclass(frozen=True)
@@ -31,22 +52,35 @@ class IKResult:
     restarts: int
 
 
+def arm_only_model(scene: SceneModel, arm: str) -> mujoco.MjModel:
+    """The scene's MJCF with only this arm's joints (and no actuators, equalities, tendons or sensors)."""
+    spec = mujoco.MjSpec.from_file(str(scene.path))
+    info = scene.arms[arm]
+    m = scene.model
+    keep = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in range(m.njnt) if int(m.jnt_qposadr[j]) in {int(a) for a in info.qpos_adr}}
+    for group in (spec.actuators, spec.equalities, spec.tendons, spec.sensors):
+        for element in list(group):
+            spec.delete(element)
+    for j in list(spec.joints):
+        if j.name not in keep:
+            spec.delete(j)
+    return spec.compile()
+
+
 class ArmIK:
     """Solves T_world_site -> arm joint values for one arm."""
 
     def __init__(self, scene: SceneModel, arm: str, max_iterations: int = 40) -> None:
         self.scene = scene
         self.arm: ArmInfo = scene.arms[arm]
-        m = scene.model
-        self._config = mink.Configuration(m)
-        self._task = mink.FrameTask(
-            f"{arm}/grasp", "site", position_cost=1.0, orientation_cost=0.5, lm_damping=1e-3
-        )
-        frozen = sorted(set(range(m.nv)) - {int(i) for i in self.arm.dof_adr})
-        self._freeze = mink.DofFreezingTask(m, frozen)
-        self._limits = [mink.ConfigurationLimit(m)]
-        self._data = mujoco.MjData(m)
+        self._model = model = arm_only_model(scene, arm)
+        self._site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{arm}/grasp")
+        self._config = mink.Configuration(model)
+        self._task = mink.FrameTask(f"{arm}/grasp", "site", position_cost=1.0, orientation_cost=ORIENTATION_COST, lm_damping=DAMPING)
+        self._limits = [mink.ConfigurationLimit(model)]
+        self._data = mujoco.MjData(scene.model)
         self.max_iterations = max_iterations
+        self._seeds: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None
 
     def fk(self, q_arm: NDArray[np.float64], qpos: NDArray[np.float64] | None = None) -> Mat4:
         """T_world_site for arm joints q_arm (7,), other joints from qpos."""
@@ -59,6 +93,27 @@ class ArmIK:
         T[:3, 3] = d.site_xpos[self.arm.site_id]
         return T
 
+    def _seed_table(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """(joint values (N, 7), site positions (N, 3), site rotations (N, 3, 3)), a pure function of the model."""
+        if self._seeds is None:
+            rng = np.random.default_rng(SEED_TABLE_SEED)
+            Q = rng.uniform(self.arm.lower, self.arm.upper, (SEED_TABLE_SIZE, len(self.arm.lower)))
+            d = mujoco.MjData(self._model)
+            P, R = np.empty((len(Q), 3)), np.empty((len(Q), 3, 3))
+            for i, q in enumerate(Q):
+                d.qpos[:] = q
+                mujoco.mj_kinematics(self._model, d)
+                P[i], R[i] = d.site_xpos[self._site], d.site_xmat[self._site].reshape(3, 3)
+            self._seeds = (Q, P, R)
+        return self._seeds
+
+    def _pose_distance(self, P: NDArray[np.float64], R: NDArray[np.float64], T: Mat4) -> NDArray[np.float64]:
+        """Position error + weight x rotation angle of each pose (P (N, 3), R (N, 3, 3)) from T."""
+        c = (R.reshape(len(R), 9) @ T[:3, :3].reshape(9) - 1.0) / 2.0
+        p = T[:3, 3]
+        d2 = np.maximum(np.einsum("ij,ij->i", P, P) - 2.0 * (P @ p) + p @ p, 0.0)
+        return np.sqrt(d2) + SEED_ORIENTATION_WEIGHT * np.arccos(np.clip(c, -1.0, 1.0))
+
     def solve(
         self,
         T_world_site: Mat4,
@@ -67,24 +122,34 @@ class ArmIK:
         restarts: int = 0,
         rng: np.random.Generator | None = None,
     ) -> IKResult:
-        """Newton-style steps of mink's QP from q_start, then from random restarts.
+        """Newton-style steps of mink's QP from q_start (or a nearer seed), then from restarts.
 
-        qpos gives the rest of the scene (other arm, objects); the arm's joints
-        in it are ignored. Restarts draw uniformly within the joint limits from
-        rng (seeded by the caller for repeatability).
+        qpos is accepted for the interface's sake: the site's pose depends on
+        the arm's joints only. Restarts take the seed table's next-nearest
+        entries, then uniform draws within the joint limits from rng (seeded
+        by the caller for repeatability).
         """
-        base = np.array(self.scene.model.qpos0 if qpos is None else qpos, dtype=float)
-        target = mink.SE3.from_matrix(T_world_site)
-        self._task.set_target(target)
-        best: IKResult | None = None
-        starts = [np.asarray(q_start, dtype=float)]
+        self._task.set_target(mink.SE3.from_matrix(T_world_site))
+        q_start = np.asarray(q_start, dtype=float)
+        starts: list[NDArray[np.float64]] = [q_start]
+        if restarts:
+            Q, P, R = self._seed_table()
+            dist = self._pose_distance(P, R, T_world_site)
+            nearest = np.argpartition(dist, SEEDS_TRIED)[:SEEDS_TRIED]
+            nearest = nearest[np.argsort(dist[nearest], kind="stable")]
+            T0 = self.fk(q_start)
+            d0 = self._pose_distance(T0[None, :3, 3], T0[None, :3, :3], T_world_site)[0]
+            seeds = [Q[i] for i in nearest]
+            starts = [seeds[0], q_start, *seeds[1:]] if dist[nearest[0]] < d0 else [q_start, *seeds]
+            starts = starts[: restarts + 1]
         if restarts and rng is None:
             rng = np.random.default_rng(0)
+        best: IKResult | None = None
         for attempt in range(restarts + 1):
-            if attempt > 0:
+            if attempt >= len(starts):
                 assert rng is not None
                 starts.append(rng.uniform(self.arm.lower, self.arm.upper))
-            result = self._descend(base, starts[attempt], T_world_site, attempt)
+            result = self._descend(starts[attempt], T_world_site, attempt, cheap=restarts > attempt)
             if result.success:
                 return result
             if best is None or result.position_error < best.position_error:
@@ -92,35 +157,33 @@ class ArmIK:
         assert best is not None
         return best
 
-    def _descend(self, base: NDArray[np.float64], q0: NDArray[np.float64], T: Mat4, attempt: int) -> IKResult:
-        q = base.copy()
-        q[self.arm.qpos_adr] = np.clip(q0, self.arm.lower, self.arm.upper)
+    def _descend(self, q0: NDArray[np.float64], T: Mat4, attempt: int, cheap: bool) -> IKResult:
         cfg = self._config
-        cfg.update(q)
-        pos_err = rot_err = np.inf
+        cfg.update(np.clip(q0, self.arm.lower, self.arm.upper))
+        pos_err, rot_err = self._errors(cfg, T)
         iterations = 0
-        for iterations in range(1, self.max_iterations + 1):  # noqa: B007 - the count is reported
+        cap = min(self.max_iterations, CHEAP_MAX_ITERATIONS) if cheap else self.max_iterations
+        while not (pos_err < POSITION_TOL and rot_err < ORIENTATION_TOL) and iterations < cap:
+            if cheap and iterations >= CHEAP_ITERATIONS and (pos_err > CHEAP_POSITION or rot_err > CHEAP_ORIENTATION):
+                break
             try:
-                v = mink.solve_ik(
-                    cfg, [self._task], dt=1.0, solver="daqp", damping=1e-3,
-                    limits=self._limits, constraints=[self._freeze],
-                )
+                v = mink.solve_ik(cfg, [self._task], dt=1.0, solver="daqp", damping=DAMPING, limits=self._limits)
             except mink.NoSolutionFound:
                 break
             cfg.integrate_inplace(v, 1.0)
-            T_now = self._site_pose(cfg)
-            pos_err = float(np.linalg.norm(T_now[:3, 3] - T[:3, 3]))
-            rot_err = angle_between(T_now, T)
-            if pos_err < POSITION_TOL and rot_err < ORIENTATION_TOL:
+            iterations += 1
+            before = pos_err + SEED_ORIENTATION_WEIGHT * rot_err
+            pos_err, rot_err = self._errors(cfg, T)
+            if cheap and iterations > 1 and pos_err + SEED_ORIENTATION_WEIGHT * rot_err > STALL * before:
                 break
-        q_arm = cfg.q[self.arm.qpos_adr].copy()
+        q_arm = cfg.q.copy()
         ok = pos_err < POSITION_TOL and rot_err < ORIENTATION_TOL
         ok = ok and bool(np.all(q_arm >= self.arm.lower - 1e-6) and np.all(q_arm <= self.arm.upper + 1e-6))
         return IKResult(ok, q_arm, pos_err, rot_err, iterations, attempt)
 
-    def _site_pose(self, cfg: mink.Configuration) -> Mat4:
+    def _errors(self, cfg: mink.Configuration, T: Mat4) -> tuple[float, float]:
+        """Position error [m] and rotation angle [rad] of the site from T (as world.pose.angle_between)."""
         d = cfg.data
-        T = np.eye(4)
-        T[:3, :3] = d.site_xmat[self.arm.site_id].reshape(3, 3)
-        T[:3, 3] = d.site_xpos[self.arm.site_id]
-        return T
+        dx, dy, dz = (d.site_xpos[self._site] - T[:3, 3]).tolist()
+        c = (float(d.site_xmat[self._site] @ T[:3, :3].reshape(9)) - 1.0) / 2.0
+        return math.sqrt(dx * dx + dy * dy + dz * dz), math.acos(min(1.0, max(-1.0, c)))
