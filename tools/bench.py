@@ -1,11 +1,19 @@
-"""Print the figures of the foundation issue (planning, validity checks, IK, pick_place).
+"""Print the planning, checking, IK and start-up figures, each beside its baseline measured in the same run.
 
-    python tools/bench.py [--pairs 100] [--ik 200] [--seeds 0 1 2]
+    python tools/bench.py [--pairs 100] [--sets 0 100] [--ik 1000] [--agreement 100000] [--near 10000]
+                          [--startup 5] [--log-dir out/ompl] [--seeds 0 1 2]
 
-Each figure is measured beside its baseline in the same run: RRTConnect with
-coal against RRTConnect with MuJoCo's own collision detection as validity
-checker, coal checks against MuJoCo checks. Single-threaded; timings are wall
-clock on this machine.
+- Validity checks: the batched checker against MuJoCo's own check (mj_kinematics + mj_collision), single states,
+  and the edges the motion validator saw while planning, replayed at their median batch size.
+- Agreement with MuJoCo's exact collision on random and near-contact states of each arm (counts of wrong answers).
+- RRTConnect (JointPlanner) over seeded pairs of random valid configurations: the batched checker against MuJoCo's
+  check as validity checker, on each query set (the first tuned on, the others not).
+- IK over FK poses of random joint values (seed 1; the seed table uses its own seed).
+- Start-up: whole processes of `arms-bt verify tasks/pick_place.task` and `arms-bt check`, beside the bare
+  interpreter and the import of the dependencies alone.
+- An OMPL benchmark log per query set (tools/ompl_log.py) for ompl_benchmark_statistics.py.
+- pick_place execution (one process per run) when --seeds is given.
+Single-threaded; wall-clock times on this machine, CPU (thread) time beside where other load would blur them.
 """
 
 from __future__ import annotations
@@ -18,84 +26,154 @@ import tempfile
 import time
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
 
 from arms_bt.kinematics.ik import ArmIK  # noqa: E402
 from arms_bt.planning.collision import ArmCollisionChecker  # noqa: E402
 from arms_bt.planning.joint_planner import JointPlanner, seed_planning  # noqa: E402
+from arms_bt.planning.mujoco_reference import Labeller, mujoco_valid, near_contact_states  # noqa: E402
 from arms_bt.scene.model import SceneModel  # noqa: E402
 
-
-def mujoco_checker(scene: SceneModel, qpos: np.ndarray, arm: str):
-    m, d = scene.model, mujoco.MjData(scene.model)
-    d.qpos[:] = qpos
-    info = scene.arms[arm]
-    geoms = info.geoms
-
-    mask = np.zeros(m.ngeom, dtype=bool)
-    mask[list(geoms)] = True
-
-    def valid(q: np.ndarray) -> bool:
-        d.qpos[info.qpos_adr] = q
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_collision(m, d)
-        n = d.ncon
-        if n == 0:
-            return True
-        pairs = d.contact.geom[:n]
-        hits = (mask[pairs[:, 0]] | mask[pairs[:, 1]]) & (d.contact.dist[:n] < 0)
-        return not bool(hits.any())
-
-    return valid
+TIMEOUT = 1.0  # [s] per query, as in the figures
 
 
-def stats(times: list[float], solved: list[bool]) -> str:
-    t = np.array(times) * 1e3
-    ok = np.array(solved)
-    within = np.mean(ok & (np.array(times) <= 1.0)) * 100
-    return f"median {np.median(t):7.2f} ms  p95 {np.percentile(t, 95):7.2f} ms  solved within 1 s {within:5.1f}%"
-
-
-def bench_planning(scene: SceneModel, pairs: int) -> None:
+def home_qpos(scene: SceneModel) -> np.ndarray:
     qpos = scene.model.qpos0.copy()
     for a in scene.arms.values():
         qpos[a.qpos_adr] = scene.home
-    arm = scene.arms["left"]
-    coal_valid = ArmCollisionChecker(scene, "left", qpos, margin=0.0).valid
-    mj_valid = mujoco_checker(scene, qpos, "left")
-    rng = np.random.default_rng(0)
-    queries = []
-    while len(queries) < pairs:
+    return qpos
+
+
+def pct(values, q):  # type: ignore[no-untyped-def]
+    return float(np.percentile(values, q))
+
+
+class Recorder:
+    """The checker, recording each edge the motion validator asks about (for the replay at the median batch size)."""
+
+    def __init__(self, checker: ArmCollisionChecker) -> None:
+        self.checker, self.edges = checker, []  # type: ignore[var-annotated]
+
+    def valid(self, q):  # type: ignore[no-untyped-def]
+        return self.checker.valid(q)
+
+    def first_invalid(self, Q):  # type: ignore[no-untyped-def]
+        return self.checker.first_invalid(Q)
+
+    def check_motion(self, qa, qb, ts):  # type: ignore[no-untyped-def]
+        self.edges.append((qa.copy(), qb.copy(), ts))
+        return self.checker.check_motion(qa, qb, ts)
+
+
+def queries(checker: ArmCollisionChecker, reference, arm, n: int, seed: int):  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
         a, b = rng.uniform(arm.lower, arm.upper, (2, 7))
-        if coal_valid(a) and coal_valid(b) and mj_valid(a) and mj_valid(b):
-            queries.append((a, b))
-    planner = JointPlanner(arm.lower, arm.upper)
-    print(f"RRTConnect, left arm, tabletop, {pairs} seeded pairs of random valid configurations (timeout 1 s):")
-    medians = {}
-    for name, valid in (("coal  ", coal_valid), ("mujoco", mj_valid)):
-        times, solved = [], []
-        for a, b in queries:
-            r = planner.plan(valid, a, b, timeout=1.0)
-            times.append(r.planning_time)
-            solved.append(r.solved)
-        medians[name] = np.median(times)
-        print(f"  {name} checker: {stats(times, solved)}")
-    print(f"  ratio coal/mujoco median: {medians['coal  '] / medians['mujoco']:.2f}")
-    samples = rng.uniform(arm.lower, arm.upper, (20000, 7))
+        if checker.valid(a) and checker.valid(b) and reference(a) and reference(b):
+            out.append((a, b))
+    return out
+
+
+def bench_agreement(scene: SceneModel, n_random: int, n_near: int) -> None:
+    print(f"agreement with MuJoCo's exact collision (margin 0; wrong = called valid while MuJoCo finds > 0.5 mm penetration, "
+          f"or called invalid while > 2 mm clear):")
+    qpos = home_qpos(scene)
+    for name, arm in scene.arms.items():
+        checker = ArmCollisionChecker(scene, name, qpos, margin=0.0)
+        label = Labeller(scene, qpos, name)
+        rng = np.random.default_rng(101)
+        for kind, states in (("random", rng.uniform(arm.lower, arm.upper, (n_random, 7))),
+                             ("within 5 mm of contact", near_contact_states(label, arm.lower, arm.upper, n_near, rng))):
+            ours = checker.valid_batch(states)
+            dist = [label.distance(q) for q in states]
+            fv = sum(1 for ok, d in zip(ours, dist) if ok and d is not None and d < -0.0005)
+            fi = sum(1 for ok, d in zip(ours, dist) if not ok and (d is None or d > 0.002))
+            print(f"  {name:5s} arm, {len(states):6d} {kind:22s}: valid {ours.mean() * 100:5.1f}%  wrong valid {fv}  wrong invalid {fi}")
+
+
+def bench_single(scene: SceneModel) -> None:
+    qpos = home_qpos(scene)
+    arm = scene.arms["left"]
+    fast, reference = ArmCollisionChecker(scene, "left", qpos, margin=0.0).valid, mujoco_valid(scene, qpos, "left")
+    samples = np.random.default_rng(0).uniform(arm.lower, arm.upper, (20000, 7))
     rates = {}
-    for name, valid in (("coal  ", coal_valid), ("mujoco", mj_valid)):
+    for name, valid in (("batched checker", fast), ("mujoco", reference)):
         t0 = time.perf_counter()
         for q in samples:
             valid(q)
         rates[name] = len(samples) / (time.perf_counter() - t0)
-    print("validity checks per second, one core:")
+    print("single-state validity checks per second, one core (20000 random states):")
     for name, rate in rates.items():
-        print(f"  {name}: {rate / 1000:7.1f} k/s")
-    print(f"  ratio coal/mujoco: {rates['coal  '] / rates['mujoco']:.2f}")
+        print(f"  {name:15s}: {rate / 1000:7.1f} k/s")
+    print(f"  ratio: {rates['batched checker'] / rates['mujoco']:.2f}")
+
+
+def bench_edges(checker: ArmCollisionChecker, reference, edges) -> None:  # type: ignore[no-untyped-def]
+    sizes = np.array([len(ts) for _, _, ts in edges])
+    median = int(np.median(sizes))
+    chosen = [e for e in edges if len(e[2]) == median][:5000]
+    print(f"edge checks (motion validator), {len(edges)} edges seen while planning; median batch {median} states "
+          f"(mean {sizes.mean():.1f}); the {len(chosen)} edges of that size replayed:")
+    t0, n_fast = time.perf_counter(), 0
+    for qa, qb, ts in chosen:
+        n_fast += checker.check_motion(qa, qb, ts)[1]
+    fast = n_fast / (time.perf_counter() - t0)
+    t0, n_ref = time.perf_counter(), 0
+    for qa, qb, ts in chosen:
+        for t in ts:
+            n_ref += 1
+            if not reference(qa + (qb - qa) * t):
+                break
+    ref = n_ref / (time.perf_counter() - t0)
+    print(f"  batched checker: {fast / 1000:7.1f} k states/s   mujoco one state at a time: {ref / 1000:7.1f} k/s   "
+          f"ratio {fast / ref:.2f}   (same states: {n_fast == n_ref})")
+
+
+def bench_planning(scene: SceneModel, pairs: int, sets: list[int], log_dir: Path | None) -> None:
+    qpos = home_qpos(scene)
+    arm = scene.arms["left"]
+    checker = ArmCollisionChecker(scene, "left", qpos, margin=0.0)
+    reference = mujoco_valid(scene, qpos, "left")
+    planner = JointPlanner(arm.lower, arm.upper)
+    for k, seed in enumerate(sets):
+        qs = queries(checker, reference, arm, pairs, seed)
+        tag = "tuned on" if k == 0 else "untouched while tuning"
+        print(f"RRTConnect (JointPlanner), left arm, tabletop, {pairs} pairs of random valid configurations, "
+              f"seed {seed} ({tag}), timeout {TIMEOUT} s:")
+        medians = {}
+        for name, valid in (("batched", checker.valid), ("mujoco ", reference)):
+            times, cpu, solved, checks = [], [], [], []
+            for a, b in qs:
+                c0 = time.thread_time()
+                r = planner.plan(valid, a, b, timeout=TIMEOUT)
+                cpu.append(time.thread_time() - c0)
+                times.append(r.planning_time)
+                solved.append(r.solved and r.planning_time <= TIMEOUT)
+                checks.append(r.checks)
+            t, c = np.array(times) * 1e3, np.array(cpu) * 1e3
+            medians[name] = np.median(t)
+            print(f"  {name} checker: median {np.median(t):7.2f} ms  p95 {pct(t, 95):7.2f} ms  max {t.max():7.1f} ms  "
+                  f"solved within 1 s {sum(solved):3d}/{len(qs)}  (CPU median {np.median(c):.2f} p95 {pct(c, 95):.2f} ms; "
+                  f"checks median {np.median(checks):.0f} p95 {pct(checks, 95):.0f} max {max(checks)})")
+        print(f"  ratio batched/mujoco median: {medians['batched'] / medians['mujoco ']:.2f}")
+        if k == 0:
+            recorder = Recorder(checker)
+            for a, b in qs:
+                planner.plan(recorder.valid, a, b, timeout=TIMEOUT)
+            bench_edges(checker, reference, recorder.edges)
+        if log_dir is not None:
+            from ompl_log import write_log
+
+            path = log_dir / f"tabletop_left_pairs_seed{seed}.log"
+            results = write_log(path, f"tabletop_left_pairs_seed{seed}", checker, arm.lower, arm.upper, qs, 40_000, TIMEOUT, seed)
+            summary = "  ".join(f"{n.removeprefix('geometric_')} {np.median([r[0] for r in rows]) * 1e3:.1f} ms "
+                                f"{sum(r[1] for r in rows)}/{len(rows)}" for n, rows in results.items())
+            print(f"  OMPL benchmark log {path.relative_to(ROOT) if path.is_relative_to(ROOT) else path}: {summary}")
 
 
 def bench_ik(scene: SceneModel, n: int) -> None:
@@ -103,14 +181,38 @@ def bench_ik(scene: SceneModel, n: int) -> None:
     arm = scene.arms["left"]
     rng = np.random.default_rng(1)
     targets = [ik.fk(rng.uniform(arm.lower, arm.upper)) for _ in range(n)]
-    times, ok = [], 0
+    ik.solve(targets[0], scene.home, restarts=8, rng=np.random.default_rng(2))  # builds the seed table (once per ArmIK)
+    times, cpu, ok = [], [], 0
     for T in targets:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         r = ik.solve(T, scene.home, restarts=8, rng=rng)
+        cpu.append(time.thread_time() - c0)
         times.append(time.perf_counter() - t0)
         ok += r.success
+    t, c = np.array(times) * 1e3, np.array(cpu) * 1e3
     print(f"IK, {n} hand poses from FK of random joint values, start at home, up to 8 restarts:")
-    print(f"  success {ok / n * 100:.1f}%  median {np.median(times) * 1e3:.2f} ms  p95 {np.percentile(times, 95) * 1e3:.2f} ms")
+    print(f"  success {ok / n * 100:.1f}%  median {np.median(t):.2f} ms  p95 {pct(t, 95):.2f} ms  "
+          f"(CPU median {np.median(c):.2f} ms  p95 {pct(c, 95):.2f} ms)")
+
+
+def _process(args: list[str]) -> float:
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, *args], capture_output=True, cwd=ROOT, check=False)
+    return time.perf_counter() - t0
+
+
+def bench_startup(runs: int) -> None:
+    if not runs:
+        return
+    task = str(ROOT / "tasks" / "pick_place.task")
+    verify = [_process(["-m", "arms_bt.cli", "verify", task, "--seed", str(s)]) for s in range(runs)]
+    check = [_process(["-m", "arms_bt.cli", "check", task]) for _ in range(runs)]
+    bare = [_process(["-c", "pass"]) for _ in range(runs)]
+    deps = [_process(["-c", "import numpy, mujoco, mink, coal, ompl.geometric, toppra, py_trees, lark"]) for _ in range(runs)]
+    print(f"start-up, whole processes, median of {runs}:")
+    print(f"  arms-bt verify tasks/pick_place.task (seeds 0..{runs - 1}): {np.median(verify):.2f} s   "
+          f"arms-bt check: {np.median(check):.2f} s")
+    print(f"  baselines: bare interpreter {np.median(bare):.2f} s, importing the dependencies alone {np.median(deps):.2f} s")
 
 
 def _run_once(seed: int, rrd: Path | None) -> tuple[dict, float, int]:
@@ -164,13 +266,23 @@ def bench_pick_place(seeds: list[int]) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--pairs", type=int, default=100)
-    ap.add_argument("--ik", type=int, default=200)
-    ap.add_argument("--seeds", type=int, nargs="*", default=[0, 1, 2])
+    ap.add_argument("--sets", type=int, nargs="*", default=[0, 100], help="query-set seeds: the first was tuned on")
+    ap.add_argument("--ik", type=int, default=1000)
+    ap.add_argument("--agreement", type=int, default=100_000, help="random states per arm (0: skip)")
+    ap.add_argument("--near", type=int, default=10_000, help="near-contact states per arm")
+    ap.add_argument("--startup", type=int, default=5, help="processes per start-up figure (0: skip)")
+    ap.add_argument("--log-dir", type=Path, default=ROOT / "out" / "ompl", help="where the OMPL benchmark logs go")
+    ap.add_argument("--no-log", action="store_true", help="write no OMPL benchmark log")
+    ap.add_argument("--seeds", type=int, nargs="*", default=[], help="pick_place execution runs")
     args = ap.parse_args()
     seed_planning(0)
     scene = SceneModel(ROOT / "models" / "scenes" / "tabletop.xml")
-    bench_planning(scene, args.pairs)
+    bench_single(scene)
+    bench_planning(scene, args.pairs, args.sets, None if args.no_log else args.log_dir)
     bench_ik(scene, args.ik)
+    if args.agreement:
+        bench_agreement(scene, args.agreement, args.near)
+    bench_startup(args.startup)
     bench_pick_place(args.seeds)
 
 

@@ -28,7 +28,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from arms_bt.planning import kernel
+from arms_bt.planning.compiled import CLEAR, HIT, UNDECIDED, kernel
 from arms_bt.planning.bounds import fit_spheres, load_bounds, sphere_sizes_match
 from arms_bt.scene.model import SceneModel
 from arms_bt.world.pose import Mat4
@@ -203,6 +203,7 @@ class ArmCollisionChecker:
         self._request = coal.CollisionRequest()
         self._request.security_margin = margin
         self._result = coal.CollisionResult()
+        self._kernel = kernel()
         self.checks = 0
         self.exact_calls = 0  # states that needed coal
 
@@ -260,7 +261,7 @@ class ArmCollisionChecker:
         return True
 
     def _kernel_states(self, Q: NDArray[np.float64], start: int) -> tuple[int, int]:
-        return kernel.check_states(Q, start, self._body_f, self._body_i, self._geom_f, self._geom_i, self._sph,
+        return self._kernel.check_states(Q, start, self._body_f, self._body_i, self._geom_f, self._geom_i, self._sph,
                                    self._stat_f, self._stat_i, self._pair_i, self.margin, self._gpose, self._undecided)
 
     # -- the checks -------------------------------------------------------------------------------------------
@@ -270,9 +271,9 @@ class ArmCollisionChecker:
         self.checks += 1
         self._q1[0] = q
         _, status = self._kernel_states(self._q1, 0)
-        if status == kernel.CLEAR:
+        if status == CLEAR:
             return True
-        return status == kernel.UNDECIDED and self._exact_clear()
+        return status == UNDECIDED and self._exact_clear()
 
     def first_invalid(self, Q: NDArray[np.float64]) -> int:
         """Index of the first invalid row of Q (n, dof), checked in order, or n when all are valid."""
@@ -280,11 +281,11 @@ class ArmCollisionChecker:
         start = 0
         while True:
             r, status = self._kernel_states(Q, start)
-            if status == kernel.CLEAR:
+            if status == CLEAR:
                 self.checks += len(Q) - start
                 return len(Q)
             self.checks += r + 1 - start
-            if status == kernel.HIT or not self._exact_clear():
+            if status == HIT or not self._exact_clear():
                 return int(r)
             start = r + 1
 
@@ -304,14 +305,14 @@ class ArmCollisionChecker:
         """Whether qa + (qb - qa) t is valid for every t of ts (checked in that order): (valid, states checked)."""
         start, n = 0, len(ts)
         while True:
-            r, status = kernel.check_edge(qa, qb, ts, start, self._body_f, self._body_i, self._geom_f, self._geom_i, self._sph,
+            r, status = self._kernel.check_edge(qa, qb, ts, start, self._body_f, self._body_i, self._geom_f, self._geom_i, self._sph,
                                           self._stat_f, self._stat_i, self._pair_i, self.margin, self._gpose, self._undecided,
                                           self._q_edge)
-            if status == kernel.CLEAR:
+            if status == CLEAR:
                 self.checks += n - start
                 return True, n
             self.checks += r + 1 - start
-            if status == kernel.HIT or not self._exact_clear():
+            if status == HIT or not self._exact_clear():
                 return False, int(r) + 1
             start = r + 1
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -67,14 +68,15 @@ class JointPlanner:
 
         Planned with checks every RESOLUTION along motions; the result is then
         re-checked every FINE_RESOLUTION and, should it clip an obstacle between
-        coarse checks, planned once more at the fine resolution.
+        coarse checks, planned once more at the fine resolution. planning_time
+        includes the re-check; checks counts the planners' checks.
         """
+        t0 = time.perf_counter()
         first = self._plan(valid, q_start, q_goal, max_checks, timeout, simplify, RESOLUTION)
         if not first.solved or _path_valid(first.path, valid, FINE_RESOLUTION):
-            return first
+            return PathResult(first.solved, first.path, time.perf_counter() - t0, first.checks, first.reason)
         second = self._plan(valid, q_start, q_goal, max_checks, timeout, simplify, FINE_RESOLUTION)
-        return PathResult(second.solved, second.path, first.planning_time + second.planning_time,
-                          first.checks + second.checks, second.reason)
+        return PathResult(second.solved, second.path, time.perf_counter() - t0, first.checks + second.checks, second.reason)
 
     def _plan(
         self, valid: Callable[[NDArray[np.float64]], bool], q_start: NDArray[np.float64], q_goal: NDArray[np.float64],
@@ -133,13 +135,17 @@ class JointPlanner:
 def _path_valid(path: NDArray[np.float64], valid: Callable[[NDArray[np.float64]], bool], step: float) -> bool:
     batch = batch_checker_of(valid)
     for a, b in zip(path[:-1], path[1:]):
-        if batch is not None:
-            n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
-            interior = a + (b - a) * (np.arange(1, n)[:, None] / n)
-            if batch.first_invalid(interior) < len(interior):
-                return False
-            continue
         n = max(1, int(np.ceil(np.max(np.abs(b - a)) / step)))
-        if not all(valid(a + (b - a) * (i / n)) for i in range(1, n)):
+        if n < 2:
+            continue
+        if batch is not None:
+            if not batch.check_motion(a, b, _interior(n))[0]:
+                return False
+        elif not all(valid(a + (b - a) * (i / n)) for i in range(1, n)):
             return False
     return True
+
+
+@cache
+def _interior(n: int) -> NDArray[np.float64]:
+    return np.arange(1, n) / n

@@ -1,4 +1,4 @@
-"""The compiled fast test of the batched validity checker (numba, compiled once and cached on disk).
+"""The compiled fast test of the batched validity checker (numba; ``compiled.py`` builds it ahead of time).
 
 For each state of a batch: forward kinematics of the moving bodies (hinge
 and slide joints, the same composition as MuJoCo's ``mj_kinematics``), the
@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-CLEAR, HIT, UNDECIDED = 0, 1, 2
+from arms_bt.planning.compiled import CLEAR, HIT, UNDECIDED  # noqa: F401 - the verdicts, shared with the loader
 PLANE, SPHERE, CAPSULE, CYLINDER, BOX = 0, 2, 3, 5, 6  # MuJoCo's mjtGeom values
 
 

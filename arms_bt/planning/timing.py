@@ -1,16 +1,55 @@
-"""Time-optimal timing of joint paths with toppra under velocity and acceleration limits."""
+"""Time-optimal timing of joint paths with toppra under velocity and acceleration limits.
+
+toppra's package imports matplotlib.pyplot (0.4 s) for its plotting helpers,
+which arms-bt never calls: while toppra is imported, ``matplotlib`` and
+``matplotlib.pyplot`` are stand-ins that import the real modules on first
+use of any of their attributes, and they leave sys.modules right after.
+"""
 
 from __future__ import annotations
 
+import importlib
+import sys
+import types
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-import toppra as ta
-import toppra.algorithm as algo
-import toppra.constraint as constraint
 from numpy.typing import NDArray
 
 from arms_bt.errors import ArmsBtError
+
+
+class _Deferred(types.ModuleType):
+    """A module that imports the real one on first use of a missing attribute."""
+
+    def __getattr__(self, attr: str) -> Any:
+        if attr.startswith("__"):
+            raise AttributeError(attr)
+        for name in (self.__name__, self.__name__.partition(".")[0]):
+            if isinstance(sys.modules.get(name), _Deferred):
+                del sys.modules[name]
+        return getattr(importlib.import_module(self.__name__), attr)
+
+
+def _import_toppra() -> tuple[types.ModuleType, types.ModuleType, types.ModuleType]:
+    stand_ins = {}
+    if "matplotlib" not in sys.modules:
+        stand_ins = {"matplotlib": _Deferred("matplotlib"), "matplotlib.pyplot": _Deferred("matplotlib.pyplot")}
+        stand_ins["matplotlib"].pyplot = stand_ins["matplotlib.pyplot"]  # type: ignore[attr-defined]
+        sys.modules.update(stand_ins)
+    try:
+        import toppra
+        import toppra.algorithm
+        import toppra.constraint
+    finally:
+        for name, module in stand_ins.items():
+            if sys.modules.get(name) is module:
+                del sys.modules[name]
+    return toppra, toppra.algorithm, toppra.constraint
+
+
+ta, algo, constraint = _import_toppra()
 
 VELOCITY_LIMIT = 1.2  # [rad/s] every arm joint
 ACCELERATION_LIMIT = 2.5  # [rad/s^2]

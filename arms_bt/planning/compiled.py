@@ -1,0 +1,103 @@
+"""The checker's kernel, compiled once ahead of time and loaded without numba.
+
+``kernel.py`` is numba code. Loading numba and its JIT machinery costs about
+0.5 s per process even when the compiled code is cached on disk, more than
+the whole of a typical verification; so on first use the kernel is compiled
+ahead of time with numba's ``pycc`` into an extension module in a cache
+folder (``$ARMS_BT_CACHE``, else ``$XDG_CACHE_HOME/arms_bt``, else
+``~/.cache/arms_bt``), named by a hash of the kernel's source, numba's and
+Python's versions. Later processes import that module in a millisecond.
+Where it cannot be built (no C compiler, a read-only home, a numba without
+pycc), the JIT kernel is used with numba's own on-disk cache (cache=True).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.machinery
+import importlib.util
+import os
+import subprocess  # noqa: F401 - SubprocessError is caught in kernel()
+import sys
+import sysconfig
+from functools import cache
+from pathlib import Path
+from types import ModuleType
+
+CLEAR, HIT, UNDECIDED = 0, 1, 2  # a state's verdict from the fast test
+MODULE = "arms_bt_kernel"
+_SOURCE = Path(__file__).with_name("kernel.py")
+_F2, _I2, _F1, _I1 = "f8[:, ::1]", "i8[:, ::1]", "f8[::1]", "i8[::1]"
+_MODEL = f"{_F2}, {_I2}, {_F2}, {_I2}, {_F2}, {_F2}, {_I1}, {_I2}, f8, {_F2}, {_I1}"
+SIGNATURES = {
+    "check_states": f"UniTuple(i8, 2)({_F2}, i8, {_MODEL})",
+    "check_edge": f"UniTuple(i8, 2)({_F1}, {_F1}, {_F1}, i8, {_MODEL}, {_F1})",
+}
+
+
+def cache_dir() -> Path:
+    root = os.environ.get("ARMS_BT_CACHE") or os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "arms_bt")
+    return Path(root)
+
+
+def _numba_version() -> bytes:
+    """numba's version file, found without importing numba (importlib.metadata costs 30 ms)."""
+    spec = importlib.util.find_spec("numba")
+    if spec is None or spec.origin is None:
+        return b"none"
+    version = Path(spec.origin).with_name("_version.py")
+    return version.read_bytes() if version.exists() else spec.origin.encode()
+
+
+def _tag() -> str:
+    h = hashlib.sha256(_SOURCE.read_bytes())
+    h.update(repr(sorted(SIGNATURES.items())).encode())
+    h.update(_numba_version())
+    h.update(f"{sys.version} {sysconfig.get_platform()}".encode())
+    return h.hexdigest()[:16]
+
+
+def _path(folder: Path) -> Path:
+    return folder / (MODULE + (sysconfig.get_config_var("EXT_SUFFIX") or ".so"))
+
+
+def _load_extension(path: Path) -> ModuleType:
+    loader = importlib.machinery.ExtensionFileLoader(MODULE, str(path))
+    spec = importlib.util.spec_from_file_location(MODULE, str(path), loader=loader)
+    assert spec is not None
+    module = importlib.util.module_from_spec(spec)
+    loader.exec_module(module)
+    return module
+
+
+def build(folder: Path) -> Path:
+    """Compile the kernel ahead of time into folder (in a child process: pycc warns and wants setuptools)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = folder / f".build-{os.getpid()}"
+    tmp.mkdir(exist_ok=True)
+    subprocess.run([sys.executable, "-W", "ignore", "-m", "arms_bt.planning.compile_kernel", str(tmp)],
+                   check=True, capture_output=True, timeout=600)
+    built = _path(tmp)
+    target = _path(folder)
+    os.replace(built, target)  # atomic: a concurrent builder's result is as good as ours
+    for leftover in tmp.iterdir():
+        leftover.unlink()
+    tmp.rmdir()
+    return target
+
+
+@cache
+def kernel() -> ModuleType:
+    """A module with check_states and check_edge: the ahead-of-time build, else numba's JIT."""
+    if os.environ.get("ARMS_BT_JIT") != "1":
+        folder = cache_dir() / _tag()
+        try:
+            path = _path(folder)
+            if not path.exists():
+                build(folder)
+            return _load_extension(path)
+        except (OSError, subprocess.SubprocessError, ImportError):
+            pass
+    from arms_bt.planning import kernel as jit
+
+    return jit
