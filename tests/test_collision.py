@@ -42,6 +42,39 @@ def test_bounds_file_is_what_the_generator_makes():
     assert r.returncode == 0, r.stderr
 
 
+def test_ahead_of_time_kernel_gives_the_jit_kernels_answers(scene):
+    from arms_bt.planning import compiled
+    from arms_bt.planning import kernel as jit
+
+    aot = compiled.kernel()
+    if aot is jit:
+        pytest.skip("no ahead-of-time build on this machine (no C compiler?): the JIT kernel is in use")
+    checker = ArmCollisionChecker(scene, "left", _home_qpos(scene))
+    arm = scene.arms["left"]
+    for q in np.random.default_rng(6).uniform(arm.lower, arm.upper, (300, 7)):
+        Q = q[None]
+        got = checker._kernel_states(Q, 0), checker._gpose.copy()
+        checker._kernel = jit
+        want = checker._kernel_states(Q, 0), checker._gpose.copy()
+        checker._kernel = aot
+        assert got[0] == want[0] and np.array_equal(got[1], want[1])
+
+
+def test_checking_states_and_timing_paths_import_neither_numba_nor_matplotlib():
+    code = (
+        "import sys; import numpy as np; from arms_bt.scene.model import SceneModel; "
+        "from arms_bt.planning.collision import ArmCollisionChecker; from arms_bt.planning.timing import time_path; "
+        f"s = SceneModel({str(ROOT / 'models' / 'scenes' / 'tabletop.xml')!r}); "
+        "c = ArmCollisionChecker(s, 'left', s.model.qpos0); c.valid(s.home); time_path(np.array([s.home, s.home + 0.1]), 0.01); "
+        "from arms_bt.planning import compiled; "
+        "print('numba' in sys.modules, 'matplotlib' in sys.modules, compiled.kernel().__name__)"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    numba, matplotlib, kernel_name = r.stdout.split()
+    assert matplotlib == "False"
+    assert numba == "False" or kernel_name == "arms_bt.planning.kernel"  # numba only where the JIT fallback runs
+
+
 def test_kernel_kinematics_is_mujocos(scene):
     qpos = _home_qpos(scene)
     checker = ArmCollisionChecker(scene, "right", qpos)

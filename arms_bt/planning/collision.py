@@ -21,6 +21,7 @@ geoms move with the hand's site.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import coal
@@ -60,8 +61,8 @@ def coal_shape(model: mujoco.MjModel, g: int) -> coal.CollisionGeometry | None:
     return None
 
 
-def mujoco_checks_pair(model: mujoco.MjModel, g1: int, g2: int) -> bool:
-    """Whether MuJoCo's collision filter lets geoms g1 and g2 collide."""
+def mujoco_checks_pair(model: mujoco.MjModel, g1: int, g2: int, excluded: set[int] | None = None) -> bool:
+    """Whether MuJoCo's collision filter lets geoms g1 and g2 collide (excluded: the model's exclude signatures)."""
     b1, b2 = int(model.geom_bodyid[g1]), int(model.geom_bodyid[g2])
     if b1 == b2:
         return False
@@ -74,7 +75,7 @@ def mujoco_checks_pair(model: mujoco.MjModel, g1: int, g2: int) -> bool:
     if (p1 == w2 and w2 != 0) or (p2 == w1 and w1 != 0):
         return False
     sig = (min(b1, b2) << 16) | max(b1, b2)
-    return sig not in {int(x) for x in model.exclude_signature}
+    return sig not in (excluded if excluded is not None else {int(x) for x in model.exclude_signature})
 
 
 def collidable_geoms(model: mujoco.MjModel) -> list[int]:
@@ -108,6 +109,115 @@ def _row(T: Mat4) -> list[float]:
     return [*T[:3, 3], *T[:3, :3].reshape(9)]
 
 
+class _Layout:
+    """What a checker needs that does not depend on qpos: bodies, geoms, spheres, pairs, coal functors.
+
+    Built once per (scene, arm, left-out geoms, held geoms) and shared by the checkers built from it.
+    """
+
+    def __init__(self, scene: SceneModel, arm: str, ignored: frozenset[int], held_geoms: tuple[int, ...]) -> None:
+        m = scene.model
+        info = scene.arms[arm]
+        planned = [int(a) for a in info.qpos_adr]  # state index i drives qpos[planned[i]]
+        self.dof = len(planned)
+        self._moving_bodies(m, planned)
+        moving = set(self.bodies)
+        collidable = [g for g in collidable_geoms(m) if coal_shape(m, g) is not None]
+        arm_geoms = [g for g in collidable if int(m.geom_bodyid[g]) in moving]
+        static = [g for g in collidable if int(m.geom_bodyid[g]) not in moving and g not in ignored]
+        stored, never_names = load_bounds()
+        name = {g: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(m.ngeom)}
+        excluded = {int(x) for x in m.exclude_signature}
+
+        def checked(a: int, b: int) -> bool:
+            return mujoco_checks_pair(m, a, b, excluded) and frozenset((name[a], name[b])) not in never_names
+
+        self.row_of = {b: i for i, b in enumerate(self.bodies)}
+        geom_f, geom_i, spheres = [], [], []
+        for g in arm_geoms:
+            t, size = int(m.geom_type[g]), m.geom_size[g]
+            sph = stored.get(name[g])
+            if sph is None or not sphere_sizes_match(sph, t, size):
+                sph = fit_spheres(t, size)
+            geom_f.append(_row(_geom_local(m, g)) + [float(m.geom_rbound[g])])
+            geom_i.append([self.row_of[int(m.geom_bodyid[g])], sum(len(x) for x in spheres), len(sph)])
+            spheres.append(sph)
+        self.site_row = self.row_of[int(m.site_bodyid[info.site_id])]
+        for g in held_geoms:  # their body-relative poses come with each checker's held transform
+            sph = fit_spheres(int(m.geom_type[g]), m.geom_size[g])
+            geom_i.append([self.site_row, sum(len(x) for x in spheres), len(sph)])
+            spheres.append(sph)
+        self.arm_geom_f = np.array(geom_f, dtype=float).reshape(-1, 13)
+        self.geom_i = np.array(geom_i, dtype=np.int64).reshape(-1, 3)
+        self.sph = np.concatenate(spheres) if spheres else np.zeros((0, 5))
+        movers = arm_geoms + list(held_geoms)
+        n_arm = len(arm_geoms)
+        pairs: list[tuple[int, int]] = []  # kernel encoding: (mover, static row) or (mover, -other mover - 1)
+        for i, a in enumerate(arm_geoms):
+            pairs += [(i, -j - 1) for j in range(i + 1, n_arm) if checked(a, arm_geoms[j])]
+        for i, a in enumerate(arm_geoms):
+            if a not in info.hand_geoms:  # the hand touches what it holds
+                pairs += [(i, -(n_arm + k) - 1) for k in range(len(held_geoms))]
+        for i, a in enumerate(movers):
+            pairs += [(i, j) for j, b in enumerate(static) if i >= n_arm or checked(a, b)]
+        self.pairs, self.movers, self.static, self.n_arm = pairs, movers, static, n_arm
+        self.pair_i = np.array(pairs, dtype=np.int64).reshape(-1, 2)
+        self.stat_i = np.array([int(m.geom_type[g]) for g in static], dtype=np.int64)
+        # Exact narrow phase: ComputeCollision keeps raw pointers to the shapes, which live as long as the layout.
+        self.shapes = shapes = {g: coal_shape(m, g) for g in movers + static}
+        self.fns = [coal.ComputeCollision(shapes[movers[a]], shapes[movers[-b - 1]] if b < 0 else shapes[static[b]]) for a, b in pairs]
+        self.data = mujoco.MjData(m)  # scratch for the kinematics of each checker's qpos
+
+    def _moving_bodies(self, m: mujoco.MjModel, planned: list[int]) -> None:
+        """Bodies below a planned joint, parents first: kernel rows with root poses and fixed joint values to fill."""
+        index = {adr: i for i, adr in enumerate(planned)}
+        self.bodies: list[int] = []
+        rows: list[list[float]] = []
+        ints: list[list[int]] = []
+        self.roots: list[tuple[int, int]] = []  # (row, parent body): the row's pose is the parent's world pose times its own
+        self.fixed: list[tuple[int, int]] = []  # (row, qpos address) of joints that are not planned (fingers)
+        row_of: dict[int, int] = {}
+        for b in range(1, m.nbody):
+            joints = range(int(m.body_jntadr[b]), int(m.body_jntadr[b]) + int(m.body_jntnum[b]))
+            drives = any(int(m.jnt_qposadr[j]) in index for j in joints)
+            parent = int(m.body_parentid[b])
+            if not drives and parent not in row_of:
+                continue
+            if len(joints) > 1 or any(int(m.jnt_type[j]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)) for j in joints):
+                raise ValueError(f"body {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b)}: only one hinge or slide joint per moving body")
+            row = len(self.bodies)
+            if parent not in row_of:
+                self.roots.append((row, parent))
+            values = _row(_local(m, b))
+            if joints:
+                j = joints[0]
+                adr = int(m.jnt_qposadr[j])
+                kind = 1 if int(m.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_HINGE) else 2
+                values += [*m.jnt_axis[j], *m.jnt_pos[j], 0.0, float(m.qpos0[adr])]
+                ints.append([row_of.get(parent, -1), kind, index.get(adr, -1)])
+                if adr not in index:
+                    self.fixed.append((row, adr))
+            else:
+                values += [0.0] * 8
+                ints.append([row_of.get(parent, -1), 0, -1])
+            row_of[b] = row
+            self.bodies.append(b)
+            rows.append(values)
+        self.body_f = np.array(rows, dtype=float).reshape(-1, 20)
+        self.body_i = np.array(ints, dtype=np.int64).reshape(-1, 3)
+
+
+_layouts: weakref.WeakKeyDictionary[SceneModel, dict[tuple[object, ...], _Layout]] = weakref.WeakKeyDictionary()
+
+
+def _layout(scene: SceneModel, arm: str, ignored: frozenset[int], held_geoms: tuple[int, ...]) -> _Layout:
+    cache = _layouts.setdefault(scene, {})
+    key = (arm, ignored, held_geoms)
+    if key not in cache:
+        cache[key] = _Layout(scene, arm, ignored, held_geoms)
+    return cache[key]
+
+
 class ArmCollisionChecker:
     """Is the arm collision-free at joint values q (7,), given the rest of the scene?
 
@@ -124,122 +234,44 @@ class ArmCollisionChecker:
     ) -> None:
         m = scene.model
         self.scene, self.arm, self.margin = scene, scene.arms[arm], margin
-        d = mujoco.MjData(m)
+        held_geoms = tuple(sorted(scene.objects[held.object].geoms)) if held else ()
+        ignored = frozenset(held_geoms).union(*(scene.objects[n].geoms for n in ignore_objects))
+        self._layout = lay = _layout(scene, arm, ignored, held_geoms)
+        d = lay.data  # the scene at qpos, read here only
         d.qpos[:] = qpos
         mujoco.mj_kinematics(m, d)
-        planned = [int(a) for a in self.arm.qpos_adr]  # state index i drives qpos[planned[i]]
-        self.dof = len(planned)
-        bodies = self._moving_bodies(m, d, qpos, planned)
-        held_geoms = sorted(scene.objects[held.object].geoms) if held else []
-        ignored = set(held_geoms).union(*(scene.objects[n].geoms for n in ignore_objects))
-        moving = {b for b in bodies}
-        collidable = [g for g in collidable_geoms(m) if coal_shape(m, g) is not None]
-        arm_geoms = [g for g in collidable if int(m.geom_bodyid[g]) in moving]
-        static = [g for g in collidable if int(m.geom_bodyid[g]) not in moving and g not in ignored]
-        stored, never_names = load_bounds()
-        name = {g: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(m.ngeom)}
-
-        def never(a: int, b: int) -> bool:
-            return frozenset((name[a], name[b])) in never_names
-
-        row_of = {b: i for i, b in enumerate(bodies)}
-        geom_f, geom_i, spheres = [], [], []
-        self._shapes = shapes = {g: coal_shape(m, g) for g in arm_geoms + held_geoms + static}
-
-        def add_mover(body_row: int, T_body_geom: Mat4, g: int, sph: NDArray[np.float64]) -> None:
-            geom_f.append(_row(T_body_geom) + [float(m.geom_rbound[g])])
-            geom_i.append([body_row, sum(len(s) for s in spheres), len(sph)])
-            spheres.append(sph)
-
-        for g in arm_geoms:
-            t, size = int(m.geom_type[g]), m.geom_size[g]
-            sph = stored.get(name[g])
-            if sph is None or not sphere_sizes_match(sph, t, size):
-                sph = fit_spheres(t, size)
-            add_mover(row_of[int(m.geom_bodyid[g])], _geom_local(m, g), g, sph)
+        self.dof = lay.dof
+        self._pairs, self._movers, self._static, self._fns = lay.pairs, lay.movers, lay.static, lay.fns
+        # Kernel arrays: the layout's, with what qpos and the held transform decide filled in.
+        self._body_f = lay.body_f.copy()
+        for row, parent in lay.roots:
+            self._body_f[row, :12] = _row(_pose(d, parent, body=True) @ _local(m, lay.bodies[row]))
+        for row, adr in lay.fixed:
+            self._body_f[row, 18] = qpos[adr]
+        self._body_i, self._geom_i, self._sph = lay.body_i, lay.geom_i, lay.sph
+        held_rows = []
         if held:
             site = self.arm.site_id
-            site_body = int(m.site_bodyid[site])
-            T_body_site = np.linalg.inv(_pose(d, site_body, body=True)) @ _pose_site(d, site)
+            T_body_site = np.linalg.inv(_pose(d, int(m.site_bodyid[site]), body=True)) @ _pose_site(d, site)
             T_object_world = np.linalg.inv(_pose(d, scene.objects[held.object].body_id, body=True))
-            for g in held_geoms:
-                T = T_body_site @ held.T_site_object @ T_object_world @ _pose(d, g)
-                add_mover(row_of[site_body], T, g, fit_spheres(int(m.geom_type[g]), m.geom_size[g]))
-        movers = arm_geoms + held_geoms
-        n_arm = len(arm_geoms)
-        hand = self.arm.hand_geoms
-        pairs: list[tuple[int, int]] = []  # kernel encoding: (mover, static row) or (mover, -other mover - 1)
-        for i, a in enumerate(arm_geoms):
-            for j in range(i + 1, n_arm):
-                if mujoco_checks_pair(m, a, arm_geoms[j]) and not never(a, arm_geoms[j]):
-                    pairs.append((i, -j - 1))
-        for i, a in enumerate(arm_geoms):
-            if a not in hand:
-                pairs += [(i, -(n_arm + k) - 1) for k in range(len(held_geoms))]
-        for i, a in enumerate(movers):
-            for j, b in enumerate(static):
-                if i >= n_arm or (mujoco_checks_pair(m, a, b) and not never(a, b)):
-                    pairs.append((i, j))
-        self._pairs = pairs
-        self._movers, self._static = movers, static
-        # Kernel arrays.
-        self._body_f = np.array(self._body_rows, dtype=float).reshape(-1, 20)
-        self._body_i = np.array(self._body_ints, dtype=np.int64).reshape(-1, 3)
-        self._geom_f = np.array(geom_f, dtype=float).reshape(-1, 13)
-        self._geom_i = np.array(geom_i, dtype=np.int64).reshape(-1, 3)
-        self._sph = np.concatenate(spheres) if spheres else np.zeros((0, 5))
+            held_rows = [_row(T_body_site @ held.T_site_object @ T_object_world @ _pose(d, g)) + [float(m.geom_rbound[g])] for g in held_geoms]
+        self._geom_f = np.vstack([lay.arm_geom_f, np.array(held_rows, dtype=float).reshape(-1, 13)])
+        static = lay.static
         stat_f = [[*d.geom_xpos[g], *d.geom_xmat[g], *m.geom_size[g], float(m.geom_rbound[g])] for g in static]
         self._stat_f = np.array(stat_f, dtype=float).reshape(-1, 16)
-        self._stat_i = np.array([int(m.geom_type[g]) for g in static], dtype=np.int64)
-        self._pair_i = np.array(pairs, dtype=np.int64).reshape(-1, 2)
-        self._gpose = np.zeros((len(movers), 12))
-        self._undecided = np.zeros(len(pairs), dtype=np.int64)
+        self._stat_i, self._pair_i = lay.stat_i, lay.pair_i
+        self._gpose = np.zeros((len(lay.movers), 12))
+        self._undecided = np.zeros(len(lay.pairs), dtype=np.int64)
         self._q1 = np.zeros((1, self.dof))
         self._q_edge = np.zeros(self.dof)
-        # Exact narrow phase: ComputeCollision keeps raw pointers to the shapes, which live as long as the checker.
-        self._fns = [coal.ComputeCollision(shapes[movers[a]], shapes[movers[-b - 1]] if b < 0 else shapes[static[b]]) for a, b in pairs]
         self._static_tf = [coal.Transform3s(d.geom_xmat[g].reshape(3, 3), d.geom_xpos[g].copy()) for g in static]
-        self._mover_tf = [coal.Transform3s() for _ in movers]
+        self._mover_tf = [coal.Transform3s() for _ in lay.movers]
         self._request = coal.CollisionRequest()
         self._request.security_margin = margin
         self._result = coal.CollisionResult()
         self._kernel = kernel()
         self.checks = 0
         self.exact_calls = 0  # states that needed coal
-
-    def _moving_bodies(self, m: mujoco.MjModel, d: mujoco.MjData, qpos: NDArray[np.float64], planned: list[int]) -> list[int]:
-        """Bodies below a planned joint, parents first, with their kernel rows (self._body_rows/_body_ints)."""
-        index = {adr: i for i, adr in enumerate(planned)}
-        moving: list[int] = []
-        rows: list[list[float]] = []
-        ints: list[list[int]] = []
-        row_of: dict[int, int] = {}
-        for b in range(1, m.nbody):
-            joints = range(int(m.body_jntadr[b]), int(m.body_jntadr[b]) + int(m.body_jntnum[b]))
-            drives = any(int(m.jnt_qposadr[j]) in index for j in joints)
-            parent = int(m.body_parentid[b])
-            if not drives and parent not in row_of:
-                continue
-            if len(joints) > 1 or any(int(m.jnt_type[j]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)) for j in joints):
-                raise ValueError(f"body {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b)}: only one hinge or slide joint per moving body")
-            T = _local(m, b)
-            if parent not in row_of:
-                T = _pose(d, parent, body=True) @ T
-            row = _row(T)
-            if joints:
-                j = joints[0]
-                adr = int(m.jnt_qposadr[j])
-                kind = 1 if int(m.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_HINGE) else 2
-                row += [*m.jnt_axis[j], *m.jnt_pos[j], float(qpos[adr]), float(m.qpos0[adr])]
-                ints.append([row_of.get(parent, -1), kind, index.get(adr, -1)])
-            else:
-                row += [0.0] * 8
-                ints.append([row_of.get(parent, -1), 0, -1])
-            row_of[b] = len(moving)
-            moving.append(b)
-            rows.append(row)
-        self._body_rows, self._body_ints = rows, ints
-        return moving
 
     # -- exact narrow phase for the pairs the kernel left undecided ------------------------------------------
 
