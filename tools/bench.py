@@ -80,8 +80,8 @@ def queries(checker: ArmCollisionChecker, reference, arm, n: int, seed: int):  #
 
 
 def bench_agreement(scene: SceneModel, n_random: int, n_near: int) -> None:
-    print(f"agreement with MuJoCo's exact collision (margin 0; wrong = called valid while MuJoCo finds > 0.5 mm penetration, "
-          f"or called invalid while > 2 mm clear):")
+    print("agreement with MuJoCo's exact collision (margin 0; wrong = called valid while MuJoCo finds > 0.5 mm penetration, "
+          "or called invalid while > 2 mm clear):")
     qpos = home_qpos(scene)
     for name, arm in scene.arms.items():
         checker = ArmCollisionChecker(scene, name, qpos, margin=0.0)
@@ -166,6 +166,7 @@ def bench_planning(scene: SceneModel, pairs: int, sets: list[int], log_dir: Path
             for a, b in qs:
                 planner.plan(recorder.valid, a, b, timeout=TIMEOUT)
             bench_edges(checker, reference, recorder.edges)
+            bench_numpy(scene, int(np.median([len(ts) for _, _, ts in recorder.edges])))
         if log_dir is not None:
             from ompl_log import write_log
 
@@ -176,23 +177,56 @@ def bench_planning(scene: SceneModel, pairs: int, sets: list[int], log_dir: Path
             print(f"  OMPL benchmark log {path.relative_to(ROOT) if path.is_relative_to(ROOT) else path}: {summary}")
 
 
+def _numpy_fk(body_f: np.ndarray, body_i: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Forward kinematics of the checker's bodies for a batch, in NumPy: the first step a NumPy kernel would need."""
+    nb, B = len(body_f), len(Q)
+    R, P = np.empty((nb, B, 3, 3)), np.empty((nb, B, 3))
+    for k in range(nb):
+        lR, lp, par = body_f[k, 3:12].reshape(3, 3), body_f[k, :3], body_i[k, 0]
+        R[k], P[k] = (lR, lp) if par < 0 else (R[par] @ lR, P[par] + R[par] @ lp)
+        if body_i[k, 1] == 1:  # hinge about its axis (the anchors are at the body origins here)
+            ax, v = body_f[k, 12:15], Q[:, body_i[k, 2]] - body_f[k, 19]
+            K = np.array([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]])
+            R[k] = R[k] @ (np.eye(3) + np.sin(v)[:, None, None] * K + (1 - np.cos(v))[:, None, None] * (K @ K))
+    return R, P
+
+
+def bench_numpy(scene: SceneModel, batch: int) -> None:
+    """Why a compiled kernel: NumPy's forward kinematics alone against the compiled kernel's whole check."""
+    checker = ArmCollisionChecker(scene, "left", home_qpos(scene), margin=0.0)
+    print("NumPy or compiled: NumPy forward kinematics alone (no collision test) against the compiled kernel's whole check:")
+    for n in (1, batch):
+        Q = np.tile(scene.home, (n, 1))
+        t0 = time.perf_counter()
+        for _ in range(500):
+            _numpy_fk(checker._body_f, checker._body_i, Q)
+        numpy_rate = 500 * n / (time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        for _ in range(500):
+            checker.first_invalid(Q)
+        kernel_rate = 500 * n / (time.perf_counter() - t0)
+        print(f"  batch {n:3d}: NumPy FK {numpy_rate / 1000:7.1f} k states/s   compiled FK + test {kernel_rate / 1000:7.1f} k states/s   "
+              f"ratio {kernel_rate / numpy_rate:.1f}")
+
+
 def bench_ik(scene: SceneModel, n: int) -> None:
     ik = ArmIK(scene, "left")
     arm = scene.arms["left"]
     rng = np.random.default_rng(1)
     targets = [ik.fk(rng.uniform(arm.lower, arm.upper)) for _ in range(n)]
     ik.solve(targets[0], scene.home, restarts=8, rng=np.random.default_rng(2))  # builds the seed table (once per ArmIK)
-    times, cpu, ok = [], [], 0
-    for T in targets:
-        t0, c0 = time.perf_counter(), time.thread_time()
-        r = ik.solve(T, scene.home, restarts=8, rng=rng)
-        cpu.append(time.thread_time() - c0)
-        times.append(time.perf_counter() - t0)
-        ok += r.success
-    t, c = np.array(times) * 1e3, np.array(cpu) * 1e3
     print(f"IK, {n} hand poses from FK of random joint values, start at home, up to 8 restarts:")
-    print(f"  success {ok / n * 100:.1f}%  median {np.median(t):.2f} ms  p95 {pct(t, 95):.2f} ms  "
-          f"(CPU median {np.median(c):.2f} ms  p95 {pct(c, 95):.2f} ms)")
+    for label, seed_first in (("home first (as verification calls it)", False), ("nearer of home and seed first", True)):
+        times, cpu, ok = [], [], 0
+        for T in targets:
+            t0, c0 = time.perf_counter(), time.thread_time()
+            r = ik.solve(T, scene.home, restarts=8, rng=rng, seed_first=seed_first)
+            cpu.append(time.thread_time() - c0)
+            times.append(time.perf_counter() - t0)
+            ok += r.success
+        t, c = np.array(times) * 1e3, np.array(cpu) * 1e3
+        print(f"  {label:38s}: success {ok / n * 100:.1f}%  median {np.median(t):.2f} ms  p95 {pct(t, 95):.2f} ms  "
+              f"(CPU median {np.median(c):.2f} ms  p95 {pct(c, 95):.2f} ms)")
 
 
 def _process(args: list[str]) -> float:

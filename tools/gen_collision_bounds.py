@@ -46,7 +46,8 @@ def generate() -> str:
     spheres = {name[g]: [[round(float(x), 12) for x in row] for row in fit_spheres(int(m.geom_type[g]), m.geom_size[g])] for g in geoms}
     candidates = {(a, b) for i, a in enumerate(geoms) for b in geoms[i + 1:] if mujoco_checks_pair(m, a, b)}
     m.geom_margin[:] = NEVER_MARGIN  # contacts within NEVER_MARGIN are reported
-    limited = [j for j in range(m.njnt) if m.jnt_limited[j] and int(m.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))]
+    moving = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+    limited = [j for j in range(m.njnt) if m.jnt_limited[j] and int(m.jnt_type[j]) in moving]
     adr = np.array([m.jnt_qposadr[j] for j in limited], dtype=int)
     lo, hi = m.jnt_range[limited, 0], m.jnt_range[limited, 1]
     rng = np.random.default_rng(SEED)

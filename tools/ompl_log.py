@@ -16,7 +16,7 @@ import math
 import platform
 import time
 from collections.abc import Callable
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -85,7 +85,7 @@ def _runs(name, make, checker, lower, upper, queries, max_checks, timeout):  # t
         if reuse:  # a C++-side time limit: no Python call in the condition that PRM's second thread evaluates
             planner.solve(timeout)
         else:
-            planner.solve(ob.PlannerTerminationCondition(lambda: counter[0] >= max_checks or time.perf_counter() > deadline))
+            planner.solve(ob.PlannerTerminationCondition(lambda d=deadline: counter[0] >= max_checks or time.perf_counter() > d))
         elapsed = time.perf_counter() - t0
         solved = pdef.hasExactSolution()
         length = pdef.getSolutionPath().length() if solved else math.nan
@@ -104,7 +104,7 @@ def write_log(path: Path, experiment: str, checker, lower: np.ndarray, upper: np
         f"Experiment {experiment}",
         "0 experiment properties",
         f"Running on {platform.node() or 'localhost'}",
-        f"Starting at {datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M:%S')}",
+        f"Starting at {datetime.now(UTC).strftime('%Y-%m-%d %H:%M:%S')}",
         "<<<|",
         f"arms-bt {experiment}: {len(queries)} queries between random valid configurations of one arm;",
         f"checks every {RESOLUTION} rad by the batched checker (EdgeValidator); run i is query i;",

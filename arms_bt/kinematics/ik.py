@@ -5,13 +5,13 @@ removed (MjSpec), so its QP has the arm's seven variables only; the site's
 forward kinematics is the scene's exactly (the same body chain), which
 ``fk`` computes on the whole scene model.
 
-Convergence: the first attempt starts from the caller's q_start; when
-restarts are allowed, it starts instead from whichever is nearer the target
-of q_start and the nearest entry of a seed table (forward kinematics of
-SEED_TABLE_SIZE joint values drawn with a fixed seed, built on first use),
-and the next attempts take the next-nearest seeds, then uniform draws from
-the caller's rng. An attempt that is still far after CHEAP_ITERATIONS steps
-is abandoned, so restarts are cheap.
+Convergence: the first attempt starts from the caller's q_start (so that a
+solution stays near the arm's posture: verification relies on it); when
+restarts are allowed, the next attempts start from the nearest entries of a
+seed table (forward kinematics of SEED_TABLE_SIZE joint values drawn with a
+fixed seed, built on first use), then from uniform draws from the caller's
+rng. An attempt that stalls (a joint held at its limit) or is still far
+after CHEAP_ITERATIONS steps is abandoned, so restarts are cheap.
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ CHEAP_POSITION = 0.01  # [m]
 CHEAP_ORIENTATION = 0.1  # [rad]
 CHEAP_MAX_ITERATIONS = 10  # and any attempt but the last stops after this many,
 STALL = 0.9  # or as soon as a step leaves more than this share of the error (a joint held at its limit)
+FIRST_CHEAP = True  # the attempt from q_start is cut short too
 DAMPING = 1e-4  # mink's Levenberg-Marquardt damping of the frame task and the QP's regularisation
 ORIENTATION_COST = 0.5  # [1/rad] against position_cost 1 [1/m]
 
@@ -121,13 +122,16 @@ class ArmIK:
         qpos: NDArray[np.float64] | None = None,
         restarts: int = 0,
         rng: np.random.Generator | None = None,
+        seed_first: bool = False,
     ) -> IKResult:
-        """Newton-style steps of mink's QP from q_start (or a nearer seed), then from restarts.
+        """Newton-style steps of mink's QP from q_start, then from restarts.
 
         qpos is accepted for the interface's sake: the site's pose depends on
         the arm's joints only. Restarts take the seed table's next-nearest
         entries, then uniform draws within the joint limits from rng (seeded
-        by the caller for repeatability).
+        by the caller for repeatability). seed_first: start from whichever of
+        q_start and the nearest seed is nearer the target (faster, but the
+        solution may leave the arm's posture).
         """
         self._task.set_target(mink.SE3.from_matrix(T_world_site))
         q_start = np.asarray(q_start, dtype=float)
@@ -137,10 +141,12 @@ class ArmIK:
             dist = self._pose_distance(P, R, T_world_site)
             nearest = np.argpartition(dist, SEEDS_TRIED)[:SEEDS_TRIED]
             nearest = nearest[np.argsort(dist[nearest], kind="stable")]
-            T0 = self.fk(q_start)
-            d0 = self._pose_distance(T0[None, :3, 3], T0[None, :3, :3], T_world_site)[0]
             seeds = [Q[i] for i in nearest]
-            starts = [seeds[0], q_start, *seeds[1:]] if dist[nearest[0]] < d0 else [q_start, *seeds]
+            starts = [q_start, *seeds]
+            if seed_first:
+                T0 = self.fk(q_start)
+                if dist[nearest[0]] < self._pose_distance(T0[None, :3, 3], T0[None, :3, :3], T_world_site)[0]:
+                    starts = [seeds[0], q_start, *seeds[1:]]
             starts = starts[: restarts + 1]
         if restarts and rng is None:
             rng = np.random.default_rng(0)
@@ -149,7 +155,7 @@ class ArmIK:
             if attempt >= len(starts):
                 assert rng is not None
                 starts.append(rng.uniform(self.arm.lower, self.arm.upper))
-            result = self._descend(starts[attempt], T_world_site, attempt, cheap=restarts > attempt)
+            result = self._descend(starts[attempt], T_world_site, attempt, cheap=restarts > attempt and (attempt > 0 or FIRST_CHEAP))
             if result.success:
                 return result
             if best is None or result.position_error < best.position_error:

@@ -29,8 +29,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from arms_bt.planning.compiled import CLEAR, HIT, UNDECIDED, kernel
 from arms_bt.planning.bounds import fit_spheres, load_bounds, sphere_sizes_match
+from arms_bt.planning.compiled import CLEAR, HIT, UNDECIDED, kernel
 from arms_bt.scene.model import SceneModel
 from arms_bt.world.pose import Mat4
 
@@ -133,7 +133,9 @@ class _Layout:
             return mujoco_checks_pair(m, a, b, excluded) and frozenset((name[a], name[b])) not in never_names
 
         self.row_of = {b: i for i, b in enumerate(self.bodies)}
-        geom_f, geom_i, spheres = [], [], []
+        geom_f: list[list[float]] = []
+        geom_i: list[list[int]] = []
+        spheres: list[NDArray[np.float64]] = []
         for g in arm_geoms:
             t, size = int(m.geom_type[g]), m.geom_size[g]
             sph = stored.get(name[g])

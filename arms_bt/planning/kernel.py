@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from arms_bt.planning.compiled import CLEAR, HIT, UNDECIDED  # noqa: F401 - the verdicts, shared with the loader
+
 PLANE, SPHERE, CAPSULE, CYLINDER, BOX = 0, 2, 3, 5, 6  # MuJoCo's mjtGeom values
 
 
