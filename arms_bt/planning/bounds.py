@@ -66,10 +66,6 @@ def fit_spheres(geom_type: int, size: NDArray[np.float64]) -> NDArray[np.float64
     raise ValueError(f"no sphere bounds for geom type {geom_type}")
 
 
-def robot_model_path() -> Path:
-    return models_dir() / "robot" / "robot.xml"
-
-
 def bounds_path() -> Path:
     return models_dir() / "robot" / BOUNDS_FILE
 

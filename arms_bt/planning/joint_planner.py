@@ -1,4 +1,8 @@
-"""Joint-space planning of one arm with OMPL's RRTConnect.
+"""Joint-space planning of one arm with OMPL's RRTConnect (LBKPIECE1 for the queries it does not solve quickly).
+
+When ``valid`` is the bound ``valid`` of a batched checker (ArmCollisionChecker),
+OMPL checks each edge in one call of it (``validity.EdgeValidator``); any other
+callable is called once per state. Either way a check is one state.
 
 Planning is bounded by work first (a cap on validity checks, so that the same
 query gives the same answer on any machine) and by wall time only as an outer
