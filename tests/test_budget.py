@@ -63,7 +63,7 @@ def test_one_millisecond_fails_the_node_with_the_same_count_under_load(tmp_path:
 
 
 def test_a_binding_budget_gives_the_same_report_under_load(tmp_path: Path) -> None:
-    task = _task(tmp_path, "15ms")  # 300 units: the budget runs out in the middle of the set's IK
+    task = _task(tmp_path, "5ms")  # 100 units: the budget runs out in the middle of the set's IK
     _, idle = _verify(task, tmp_path / "idle.json")
     assert idle["failure"]["reason"] == "budget exhausted" and idle["failure"]["tried"] > 1
     others = _load(2)
