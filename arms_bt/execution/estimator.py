@@ -6,7 +6,9 @@ radians per axis (fixed objects such as the table and the tray are known
 from the scene model, and so is a movable object while an active weld
 equality holds its root body, like a nut still on its thread); joint
 values are read exactly (encoders); the grasp state Gr comes from contacts: a
-hand holds an object when both of its finger pads touch it. A held object's
+hand holds an object when both of its finger pads touch it. An object at rest
+on a surface is estimated with the tilt its support gives it (the noise turns
+it about the vertical only), so that position noise does not become tilt. A held object's
 pose is its hand's pose composed with its in-hand offset, the mean of every
 observation since the grasp closed (``observe`` runs after every slice of a
 motion, ``estimate`` once more).
@@ -24,6 +26,7 @@ from arms_bt.world.state import Grasp, WorldState
 ORIENTATION_NOISE_PER_METRE = 10.0  # [rad per m of position noise]
 SLIP_DISTANCE = 0.002  # [m] an in-hand sample this far from the mean (beyond noise) means the object moved in the hand
 SLIP_ANGLE = 0.03  # [rad]
+RESTING_SPEED = 0.01  # [m/s] an object slower than this, touching a surface, rests on it
 IN_HAND_GAIN = 0.1  # weight of a new in-hand sample once the filter has ten
 
 
@@ -33,6 +36,8 @@ class Estimator:
         self.noise = float(noise)
         self.rng = np.random.default_rng([seed, 7919])
         self._in_hand: dict[str, _InHand] = {}  # held object -> its in-hand offset filter
+        roles = sim.scene.declaration.roles
+        self._support_geoms = frozenset().union(*(o.geoms for n, o in sim.scene.objects.items() if "surface" in roles.get(n, ())))
         m = sim.model
         weld = mujoco.mjtEq.mjEQ_WELD
         self._welds = {
@@ -44,12 +49,15 @@ class Estimator:
     def _fixed_now(self, name: str) -> bool:
         return any(self.sim.data.eq_active[e] for e in self._welds[name])
 
-    def _noisy(self, T: np.ndarray) -> np.ndarray:
+    def _noisy(self, T: np.ndarray, resting: bool = False) -> np.ndarray:
+        """T with estimation noise; an object resting on a support keeps the support's tilt (noise about z only)."""
         if self.noise <= 0:
             return T
         out = T.copy()
         out[:3, 3] += self.rng.normal(0.0, self.noise, 3)
         rotvec = self.rng.normal(0.0, ORIENTATION_NOISE_PER_METRE * self.noise, 3)
+        if resting:
+            rotvec[:2] = 0.0
         angle = float(np.linalg.norm(rotvec))
         if angle > 0:
             q = np.empty(4)
@@ -58,6 +66,11 @@ class Estimator:
             mujoco.mju_quat2Mat(R, q)
             out[:3, :3] = R.reshape(3, 3) @ T[:3, :3]
         return out
+
+    def _resting(self, name: str) -> bool:
+        """At rest and touching a surface (a prior: its tilt is the support's, as the support's contact says)."""
+        sim = self.sim
+        return sim.object_speed(name) < RESTING_SPEED and bool(sim.touching(sim.scene.objects[name].geoms, self._support_geoms))
 
     def _held(self) -> list[tuple[str, str]]:
         """(arm, object) for every hand whose two finger pads touch a movable object (Gr by touch)."""
@@ -90,7 +103,9 @@ class Estimator:
         objects = {}
         for name, obj_info in scene.objects.items():
             T = sim.object_pose(name)
-            objects[name] = self._noisy(T) if obj_info.qpos_adr is not None and not self._fixed_now(name) else T
+            if obj_info.qpos_adr is not None and not self._fixed_now(name):
+                T = self._noisy(T, resting=self._resting(name))
+            objects[name] = T
         grasps = []
         for name, acc in self._in_hand.items():
             offset = acc.mean()
