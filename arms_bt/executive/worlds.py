@@ -27,6 +27,7 @@ __all__ = ["ModelWorld", "PhysicalWorld", "moved"]
 STEPS_PER_TICK = 50  # physics steps per tree tick while a motion runs (0.1 s)
 SETTLE_TOL = 0.01  # [rad] tracking error at which a motion counts as finished
 SETTLE_MAX = 0.6  # [s]
+HAND_RAMP = 0.6  # share of a hand action's time over which its command is ramped
 
 
 class ModelWorld:
@@ -120,9 +121,18 @@ class PhysicalWorld:
         yield
 
     def hand(self, arm: str, actuator: Actuator, value: float, duration: float) -> Iterator[None]:
-        """Command a hand actuator and let it act for ``duration`` seconds."""
-        self.sim.data.ctrl[self.sim.scene.arms[arm].hand_ctrl(actuator)] = value
-        steps = int(duration / self.sim.model.opt.timestep)
-        for _ in range(0, steps, STEPS_PER_TICK):
-            self.sim.step(STEPS_PER_TICK)
+        """Command a hand actuator to ``value``, ramped over the first HAND_RAMP of ``duration``, and let it act.
+
+        The ramp closes the fingers gently: slammed shut at the grip's full force, they knock an object
+        that sits a few millimetres off their middle out of the grasp.
+        """
+        d, dt = self.sim.data, self.sim.model.opt.timestep
+        adr = self.sim.scene.arms[arm].hand_ctrl(actuator)
+        start, steps = float(d.ctrl[adr]), int(duration / dt)
+        ramp = max(1, int(HAND_RAMP * steps))
+        for k in range(0, steps, STEPS_PER_TICK):
+            for j in range(k, min(k + STEPS_PER_TICK, steps), 10):
+                d.ctrl[adr] = start + (value - start) * min(1.0, (j + 10) / ramp)
+                self.sim.step(min(10, steps - j))
             yield
+        d.ctrl[adr] = value
