@@ -17,13 +17,16 @@ from arms_bt.reasons import Reason
 
 if TYPE_CHECKING:
     from arms_bt.execution.sim import Simulation
-    from arms_bt.manipulation import sets
+    from arms_bt.manipulation import phases, sets
     from arms_bt.manipulation.sets import Candidate
+    from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
     from arms_bt.world import pose, state
     from arms_bt.world.state import WorldState
 else:
     sets = lazy_module("arms_bt.manipulation.sets")
+    phases = lazy_module("arms_bt.manipulation.phases")
+    model = lazy_module("arms_bt.scene.model")
     pose = lazy_module("arms_bt.world.pose")
     state = lazy_module("arms_bt.world.state")
 
@@ -35,6 +38,16 @@ class GraspBehaviour(Behaviour):
 
     def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
         return sets.load_set(objects[0], self.name).candidates
+
+    def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
+        """Approach, close (to the candidate's own grip travel where its set gives one, else fully), lift."""
+        c = next(c for c in sets.load_set(objects[0], self.name).candidates if c.id == member.candidate)
+        close = model.GRIP_CLOSED if c.grip is None else c.grip
+        return (
+            phases.ArmMotion.between(member.arm, member.q_pre, member.q_contact),
+            phases.HandAction(member.arm, "grip", close),
+            phases.ArmMotion.between(member.arm, member.q_contact, *member.q_via, member.q_after),
+        )
 
     def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
         contact = world.objects[objects[0]] @ c.T

@@ -30,6 +30,7 @@ class Candidate:
     T: Mat4  # T_object_site (grasps) or T_surface_object (places)
     approach: float  # [m] pre-pose distance along the site's -z (grasp) or world +z (place)
     lift: float  # [m] world +z motion after closing (grasp) or retreat after opening (place)
+    grip: float | None = None  # [m] finger travel to close to, where the set says (a gentle pinch); else fully closed
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,9 @@ class ManipulationSet:
 
 
 def _candidate(raw: dict) -> Candidate:
-    return Candidate(str(raw["id"]), int(raw["rank"]), np.array(raw["T"], dtype=float), float(raw["approach"]), float(raw["lift"]))
+    grip = raw.get("grip")
+    return Candidate(str(raw["id"]), int(raw["rank"]), np.array(raw["T"], dtype=float), float(raw["approach"]), float(raw["lift"]),
+                     None if grip is None else float(grip))
 
 
 @lru_cache(maxsize=64)
