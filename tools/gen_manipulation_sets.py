@@ -32,7 +32,7 @@ The impact_nut scene (models/scenes/impact_nut.xml), all from its MJCF:
   flat, closing along its axis), the fingertips 6 mm clear of the support;
   each candidate's ``grip`` is the grip servo target [m] that squeezes it
   gently (closed fully, the pads tip the nut out).
-- nut/place.json: the nut lying on a face, in the tray.
+- nut/place.json: the nut lying on either face, in the tray.
 """
 
 from __future__ import annotations
@@ -239,9 +239,9 @@ def impact_sets() -> dict[Path, dict]:
     for face, sign in (("face_up", 1.0), ("face_down", -1.0)):  # lying on a face: approach along -+z
         approach = np.array([0.0, 0.0, -sign])
         depth = half_thick - TIP_CLEARANCE - PAD_REACH  # site along the approach from the centre (negative: short of it)
-        for k in range(3):
-            closing = np.array([np.cos(k * np.pi / 3), np.sin(k * np.pi / 3), 0.0])
-            pinches.append({"id": f"{face}_flats{k * 60:03d}", "rank": len(pinches), "grip": round(apothem - SQUEEZE, 6),
+        for k in range(0, 12, 2):  # across each pair of flats, the hand either way round (the wrist's other solution)
+            closing = np.array([np.cos(k * np.pi / 6), np.sin(k * np.pi / 6), 0.0])
+            pinches.append({"id": f"{face}_flats{k * 30:03d}", "rank": len(pinches), "grip": round(apothem - SQUEEZE, 6),
                             "T": T(site_frame(approach, closing), depth * approach), "approach": PREGRASP, "lift": LIFT})
     for k in range(6):  # lying on a flat: approach onto the opposite flat, closing along the axis
         n = np.array([np.cos(k * np.pi / 3), np.sin(k * np.pi / 3), 0.0])
@@ -255,8 +255,14 @@ def impact_sets() -> dict[Path, dict]:
                                                "candidates": pinches}
     floor, wall = m.geom("tray_floor"), m.geom("tray_wall_px")
     inner = floor.size[:2] - 2 * wall.size[0] - apothem / np.cos(np.pi / 6) - 0.01
-    files[OUT / "nut" / "place.json"] = {**_header("nut", "place"),
-                                         "surfaces": {"tray": surface_grid(np.maximum(inner, 0.0), half_thick, 0.03)}}
+    # lying on either face: the freed nut comes to rest face down or face up, and a pinch from above keeps it so
+    up = surface_grid(np.maximum(inner, 0.0), half_thick, 0.03)
+    flip = np.diag([1.0, -1.0, -1.0])
+    down = [{**c, "id": c["id"] + "_face_down", "rank": len(up) + i, "T": T(np.array(c["T"])[:3, :3] @ flip, np.array(c["T"])[:3, 3])}
+            for i, c in enumerate(up)]
+    places = sorted(up + down, key=lambda c: (c["T"][0][3] ** 2 + c["T"][1][3] ** 2, c["rank"]))
+    places = [{**c, "rank": i} for i, c in enumerate(places)]
+    files[OUT / "nut" / "place.json"] = {**_header("nut", "place"), "surfaces": {"tray": places}}
     return files
 
 

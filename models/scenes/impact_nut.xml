@@ -119,8 +119,8 @@
          tip (x 0.59, y -0.14 in the tests), where a hand pinches it from above, clear of the bolt. Its floor is
          25 mm thick so that the falling nut (about 1.9 m/s, 4 mm a step) cannot pass through it; it stays
          2 cm clear of the driver in use. -->
-    <!-- where the freed nut comes to rest (measured: about 17 cm in front of the bolt's tip), lying on a face -->
-    <site name="nut_rest" pos="0.59 -0.14 0.7065" size="0.006" rgba="1 1 0 0.3"/>
+    <!-- where the freed nut comes to rest (measured over seeds: about 15 cm in front of the bolt's tip), mostly on its outer face -->
+    <site name="nut_rest" pos="0.615 -0.136 0.7065" zaxis="0 0 -1" size="0.006" rgba="1 1 0 0.3"/>
     <body name="catch" pos="0.7525 -0.12 0.725" euler="0 -0.2618 0">
       <geom name="catch_floor" class="chute" type="box" size="0.0825 0.1 0.0125" pos="0 0 0.0125" rgba="0.35 0.35 0.6 1"/>
       <geom name="catch_wall_px" class="chute" type="box" size="0.004 0.1 0.01" pos="0.0785 0 0.035" rgba="0.35 0.35 0.6 1"/>
