@@ -137,3 +137,17 @@ def test_a_task_that_cannot_hold_the_tool_fails_remove_nut_for_its_reason(tmp_pa
         session.verify()
     f = session.report.failure
     assert f["counts"] == {"object not held by this arm": f["tried"]} and f["tried"] > 0
+
+
+def test_remove_and_stow_pinches_the_freed_nut_into_the_tray():
+    session = _run(ROOT / "tasks" / "remove_and_stow.task", 0)
+    r = session.report
+    assert r.status == "success"
+    assert [b["behaviour"] for b in r.behaviours][-3:] == ["place", "pinch_grasp", "place"]
+    assert r.behaviours[-2]["arm"] == r.behaviours[-1]["arm"] == "left"
+    checks = {c["node"].rsplit("/", 1)[-1]: c for c in r.final_check}
+    assert checks["place(nut, tray) arm left"]["ok"] and checks["place(nut, tray) arm left"]["surface"] == "tray"
+    sim = session.sim
+    assert sim.touching(sim.scene.objects["nut"].geoms, sim.scene.objects["tray"].geoms)  # read from contacts
+    pinch = implementation("pinch_grasp").success(sim, "left", ("nut",))  # let go: the pinch's own test now fails
+    assert not pinch.ok and pinch.rejection.reason is Reason.NOT_GRASPED
