@@ -274,6 +274,7 @@ def bench_pick_place(seeds: list[int]) -> None:
     executes: dict[bool, list[float]] = {False: [], True: []}
     processes: dict[bool, list[float]] = {False: [], True: []}
     sizes = []
+    simulated = []
     for seed in seeds:
         with tempfile.TemporaryDirectory() as tmp:
             rrd = Path(tmp) / "run.rrd"
@@ -284,6 +285,8 @@ def bench_pick_place(seeds: list[int]) -> None:
                 executes[recording].append(t.get("execute", 0.0))
                 processes[recording].append(wall)
                 rtf = r["simulated_time"] / t["execute"] if t.get("execute") else float("nan")
+                if not recording:
+                    simulated.append(r["simulated_time"])
                 tag = "rec on " if recording else "rec off"
                 print(f"  seed {seed:2d} {tag}: {r['status']:8s} verify {t['verify']:.2f} s  execute {t.get('execute', 0):.2f} s "
                       f"for {r['simulated_time']:.1f} s simulated (real-time factor {rtf:5.1f})  "
@@ -295,6 +298,25 @@ def bench_pick_place(seeds: list[int]) -> None:
         off, on = np.median(values[False]), np.median(values[True])
         print(f"  {label} median: off {off:.2f} s, on {on:.2f} s, ratio on/off {on / off:.2f}")
     print(f"  .rrd size {np.median(sizes) / 1024:.0f} KiB per simulated second")
+    bare = _bare_stepping()
+    rtf_off = np.median([s_ / e for s_, e in zip(simulated, executes[False]) if e > 0])
+    rtf_on = np.median([s_ / e for s_, e in zip(simulated, executes[True]) if e > 0])
+    print(f"  real-time factor of execution, median: off {rtf_off:.1f}x, on {rtf_on:.1f}x; bare mj_step of the same scene {bare:.1f}x;"
+          f" ratios {rtf_off / bare:.2f} and {rtf_on / bare:.2f} (targets 0.7 and 0.5)")
+
+
+def _bare_stepping(seconds: float = 10.0) -> float:
+    """Real-time factor of mj_step alone on the tabletop scene (no executive, no Python per step)."""
+    import mujoco
+
+    from arms_bt.execution.sim import Simulation
+    from arms_bt.scene.model import SceneModel
+
+    sim = Simulation(SceneModel(ROOT / "models" / "scenes" / "tabletop.xml"), 0)
+    n = int(seconds / sim.model.opt.timestep)
+    t0 = time.perf_counter()
+    mujoco.mj_step(sim.model, sim.data, nstep=n)
+    return seconds / (time.perf_counter() - t0)
 
 
 def main() -> None:
@@ -313,7 +335,8 @@ def main() -> None:
     scene = SceneModel(ROOT / "models" / "scenes" / "tabletop.xml")
     bench_single(scene)
     bench_planning(scene, args.pairs, args.sets, None if args.no_log else args.log_dir)
-    bench_ik(scene, args.ik)
+    if args.ik:
+        bench_ik(scene, args.ik)
     if args.agreement:
         bench_agreement(scene, args.agreement, args.near)
     bench_startup(args.startup)

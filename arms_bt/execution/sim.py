@@ -132,15 +132,12 @@ class Simulation:
 
     def touching(self, geoms_a: frozenset[int], geoms_b: frozenset[int]) -> set[int]:
         """Geoms of ``geoms_a`` in contact with any geom of ``geoms_b``."""
-        found = set()
-        for i in range(self.data.ncon):
-            c = self.data.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if g1 in geoms_a and g2 in geoms_b:
-                found.add(g1)
-            elif g2 in geoms_a and g1 in geoms_b:
-                found.add(g2)
-        return found
+        n = self.data.ncon
+        if not n:
+            return set()
+        pairs = self.data.contact.geom[:n]  # (ncon, 2), one vectorised read instead of a Python loop over contacts
+        return {int(a) for a, b in pairs.tolist() if a in geoms_a and b in geoms_b} | {
+            int(b) for a, b in pairs.tolist() if b in geoms_a and a in geoms_b}
 
     def aabb(self, name: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """World axis-aligned bounds (lo, hi) of an object's geoms, shape (3,) each."""

@@ -25,6 +25,7 @@ from arms_bt.world.state import WorldState
 __all__ = ["ModelWorld", "PhysicalWorld", "moved"]
 
 STEPS_PER_TICK = 50  # physics steps per tree tick while a motion runs (0.1 s)
+CONTROL_PERIOD = 0.01  # [s] the arm servos take a new trajectory sample every 10 ms (100 Hz); physics steps at 2 ms
 SETTLE_TOL = 0.01  # [rad] tracking error at which a motion counts as finished
 SETTLE_MAX = 0.6  # [s]
 HAND_RAMP = 0.6  # share of a hand action's time over which its command is ramped
@@ -109,12 +110,16 @@ class PhysicalWorld:
         """Send the trajectory's samples to the arm's position actuators, then let it settle."""
         info = self.sim.scene.arms[arm]
         d = self.sim.data
-        stride = max(1, int(round(traj.dt / self.sim.model.opt.timestep)))
-        for k, q in enumerate(traj.q):
+        every = max(1, int(round(CONTROL_PERIOD / traj.dt)))  # samples per servo update
+        stride = max(1, int(round(every * traj.dt / self.sim.model.opt.timestep)))
+        per_tick = max(1, STEPS_PER_TICK // stride)
+        samples = traj.q[::every]
+        for k, q in enumerate(samples):
             d.ctrl[info.ctrl_adr] = q
             self.sim.step(stride)
-            if k % STEPS_PER_TICK == STEPS_PER_TICK - 1:
+            if k % per_tick == per_tick - 1:
                 yield
+        d.ctrl[info.ctrl_adr] = traj.q[-1]
         t_end = self.sim.time + SETTLE_MAX
         while self.sim.time < t_end and np.max(np.abs(d.qpos[info.qpos_adr] - traj.q[-1])) > SETTLE_TOL:
             self.sim.step(10)
