@@ -32,14 +32,22 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_INPUT)
 
 
-def _non_negative(kind: type[int] | type[float]) -> Callable[[str], int | float]:
+MAX_SEED = 2**63  # seeds are 0 <= seed < 2^63; OMPL takes (seed mod (2^32 - 1)) + 1 (planning/joint_planner.py)
+MAX_NOISE = 0.05  # [m] estimator noise beyond this is no estimate of a 5 cm block at all
+
+
+def _bounded(kind: type[int] | type[float], upper: float) -> Callable[[str], int | float]:
+    """0 <= value < upper (ints) or <= upper (floats), finite; a one-line argparse error otherwise."""
+
     def parse(text: str) -> int | float:
         try:
             value = kind(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-        if not value >= 0:  # also rejects nan
-            raise argparse.ArgumentTypeError(f"must be 0 or more: {text!r}")
+        too_big = value >= upper if kind is int else value > upper
+        if not value >= 0 or too_big or value != value:  # also rejects nan and inf
+            limit = f"less than {upper}" if kind is int else f"at most {upper:g}"
+            raise argparse.ArgumentTypeError(f"must be 0 or more and {limit}: {text!r}")
         return value
 
     parse.__name__ = kind.__name__
@@ -69,9 +77,11 @@ def _parser() -> argparse.ArgumentParser:
         s = sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".")
         s.add_argument("file", type=Path, metavar="FILE")
         s.add_argument("--task", help="the task to use when the file holds several")
-        s.add_argument("--seed", type=_non_negative(int), default=0, help="seeds object placement, noise and planning (default 0)")
-        s.add_argument("--noise", type=_non_negative(float), default=0.0, metavar="METRES",
-                       help="estimator's position noise per axis [m] (default 0)")
+        s.add_argument("--seed", type=_bounded(int, MAX_SEED), default=0,
+                       help="seeds object placement, noise and planning, 0 <= seed < 2^63 (default 0)")
+        s.add_argument("--noise", type=_bounded(float, MAX_NOISE), default=0.0, metavar="METRES",
+                       help="estimator noise: position sigma per axis [m], orientation sigma ten times that in radians; "
+                            "at most 0.05 (default 0)")
         s.add_argument("--report", type=Path, metavar="OUT.json", help="write the JSON report here")
         s.add_argument("--rerun", type=Path, metavar="OUT.rrd", help="write a rerun recording here")
         s.add_argument("--spawn", action="store_true", help="stream the recording to a live rerun viewer instead")
@@ -155,7 +165,11 @@ def _routes(report: Report, out: TextIO) -> None:
 def _session(args: argparse.Namespace) -> int:
     from arms_bt.session import Request, Session
 
+    if args.report is not None and args.rerun is not None and args.report.resolve() == args.rerun.resolve():
+        raise InputError(f"--report and --rerun name the same file {args.report}: give each its own")
     for out in (args.report, args.rerun):  # fail before the work, not after it
+        if out is not None and out.resolve() == args.file.resolve():
+            raise InputError(f"{out} is the task file itself: an output would overwrite it")
         if out is not None and not out.parent.is_dir():
             raise InputError(f"{out}: the folder {out.parent} does not exist")
         if out is not None and out.is_dir():

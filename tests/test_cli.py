@@ -135,11 +135,22 @@ def test_far_left_block_only_the_left_arm_reaches(tmp_path, capsys):
     assert all(k.startswith(("no IK", "in collision with")) for k in failure["counts"])
 
 
-@pytest.mark.parametrize("args", [["--noise", "-0.1"], ["--seed", "-1"], ["--seed", "two"], ["--report", "/no/such/dir/r.json"]])
+@pytest.mark.parametrize("args", [["--noise", "-0.1"], ["--seed", "-1"], ["--seed", "two"], ["--report", "/no/such/dir/r.json"],
+                                  ["--noise", "inf"], ["--noise", "nan"], ["--noise", "0.5"], ["--seed", str(2**63)],
+                                  ["--report", str(TASK)]])
 def test_bad_options_are_bad_input(args, capsys):
     assert main(["verify", str(TASK), *args]) == 2
     err = capsys.readouterr().err
     assert "arms-bt" in err and "Traceback" not in err
+
+
+def test_the_largest_seed_runs_and_reports_and_recording_must_differ(tmp_path, capsys):
+    report = tmp_path / "r.json"
+    assert main(["verify", str(TASK), "--seed", str(2**63 - 1), "--report", str(report)]) == 0
+    assert json.loads(report.read_text())["seed"] == 2**63 - 1
+    assert main(["verify", str(TASK), "--report", str(report), "--rerun", str(report)]) == 2
+    assert "same file" in capsys.readouterr().err
+    assert [p.name for p in tmp_path.iterdir()] == ["r.json"]  # the report's temporary file is gone
 
 
 def test_behaviour_without_motion_cannot_be_verified(tmp_path, capsys):

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -54,10 +56,17 @@ class Report:
         return json.dumps(asdict(self), indent=2, sort_keys=False, allow_nan=False) + "\n"
 
     def write(self, path: Path | None) -> None:
-        if path is not None:
-            tmp = Path(str(path) + ".tmp")
-            tmp.write_text(self.to_json())
-            tmp.replace(path)
+        """Write the report whole or not at all: a unique temporary file in the target's folder, then a rename."""
+        if path is None:
+            return
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                f.write(self.to_json())
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
 
 
 def predicted_facts(world: WorldState) -> dict[str, list[list[str]]]:
