@@ -11,9 +11,10 @@ import argparse
 import json
 import signal
 import sys
+from collections import Counter
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn, TextIO
+from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
 from arms_bt import __version__
 from arms_bt.errors import InputError, TaskFailed
@@ -97,34 +98,42 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+MAX_SHOWN = 50  # diagnostics printed per file; the rest are counted ("and N more"); --format json lists them all
+
+
+def _print_diagnostics(diagnostics: Sequence[Any], sources: dict[str, str]) -> None:
+    from arms_bt.dsl.diagnostics import format_diagnostic
+
+    shown: Counter[str] = Counter()
+    for d in diagnostics:
+        shown[d.path] += 1
+        if shown[d.path] <= MAX_SHOWN:
+            if d.path not in sources:
+                sources[d.path] = _read(Path(d.path))
+            print(format_diagnostic(d, sources[d.path]), file=sys.stderr)
+    for path, n in shown.items():
+        if n > MAX_SHOWN:
+            print(f"{path}: and {n - MAX_SHOWN} more error(s) not shown", file=sys.stderr)
+
+
 def _print_input_error(exc: InputError) -> None:
     if exc.diagnostics:
-        from arms_bt.dsl.diagnostics import format_diagnostic
-
-        sources: dict[str, str] = {}
-        for d in exc.diagnostics:
-            if d.path not in sources:
-                try:
-                    sources[d.path] = Path(d.path).read_text(encoding="utf-8", errors="replace")
-                except OSError:
-                    sources[d.path] = ""
-            print(format_diagnostic(d, sources[d.path]), file=sys.stderr)
+        _print_diagnostics(exc.diagnostics, {})
     else:
         print(f"arms-bt: {exc}", file=sys.stderr)
 
 
 def _check(files: Sequence[Path], fmt: str) -> int:
     from arms_bt.dsl.checker import check_file
-    from arms_bt.dsl.diagnostics import format_diagnostic, to_json
+    from arms_bt.dsl.diagnostics import to_json
 
-    everything = []
+    everything: list[dict[str, Any]] = []
     worst = EXIT_OK
     for path in files:
         result = check_file(path)
         source = result.program.source if result.program is not None else _read(path)
-        for d in result.diagnostics:
-            everything.append(to_json(d))
-            print(format_diagnostic(d, source), file=sys.stderr)
+        everything.extend(to_json(d) for d in result.diagnostics)
+        _print_diagnostics(result.diagnostics, {d.path: source for d in result.diagnostics})
         if not result.ok:
             worst = EXIT_INPUT
         elif fmt == "text":

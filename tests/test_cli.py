@@ -185,3 +185,13 @@ def test_five_mistakes_five_located_diagnostics_in_text_and_json(tmp_path, capsy
     diags = json.loads(capsys.readouterr().out)
     assert [(d["code"], d["line"], d["column"]) for d in diags] == FIVE_EXPECTED
     assert all(d["path"] == str(f) and d["end_column"] > d["column"] for d in diags)
+
+
+def test_check_prints_fifty_errors_of_a_file_and_counts_the_rest(tmp_path, capsys):
+    f = tmp_path / "many.task"
+    f.write_text('scene "tabletop"\ntask t {\n' + "".join(f"    beh power_grasp(blok{i})\n" for i in range(60)) + "}\n")
+    assert main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("error[E011]") == 50 and f"{f}: and 10 more error(s) not shown" in err
+    assert main(["check", str(f), "--format", "json"]) == 2
+    assert len(json.loads(capsys.readouterr().out)) == 60  # the machine-readable list keeps them all

@@ -95,3 +95,20 @@ def test_routes_report_why_each_earlier_route_was_not_taken_and_later_ones_not_t
     assert statuses == {"route far": "failed", "route near": "chosen", "route spare": "feasible"}
     assert [{k: v for k, v in b.items() if k != "planning_time"} for b in certified.report.behaviours] == [
         {k: v for k, v in b.items() if k != "planning_time"} for b in session.report.behaviours]  # the plan itself is unchanged
+
+
+def test_a_path_toppra_cannot_time_fails_its_candidate_not_the_run(tmp_path, monkeypatch):
+    from arms_bt.executive import atomic
+    from arms_bt.planning.timing import TimingError
+
+    def untimable(*args, **kwargs):
+        raise TimingError("toppra found no timing for the path")
+
+    monkeypatch.setattr(atomic, "time_path", untimable)
+    f = tmp_path / "t.task"
+    f.write_text('scene "tabletop"\ntask t {\n    beh power_grasp(block) arm right\n}\n')
+    session = Session(Request(f, None, seed=0), "verify")
+    with pytest.raises(TaskFailed, match="power_grasp"):
+        session.verify()
+    counts = session.report.failure["counts"]
+    assert counts.get("no collision-free path (toppra found no timing for the path)", 0) >= 1

@@ -25,7 +25,7 @@ from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
 from arms_bt.manipulation.phases import CONTROL_DT, ArmMotion
 from arms_bt.planning.collision import PLANNING_MARGIN
 from arms_bt.planning.explain import collision_partner
-from arms_bt.planning.timing import Trajectory, time_path
+from arms_bt.planning.timing import TimingError, Trajectory, time_path
 from arms_bt.reasons import Reason, Rejection
 from arms_bt.world.interface import World
 from arms_bt.world.state import WorldState
@@ -139,7 +139,11 @@ def plan_arm_to_pose(ctx: PlanningContext, world: WorldState, member: Member, bu
     if not result.solved:
         reason = Reason.BUDGET if budget.exhausted else Reason.WALL_GUARD if budget.guard_fired else Reason.NO_PATH
         return ArmPlanResult(None, None, time.perf_counter() - t0, Rejection(reason))
-    return ArmPlanResult(result.path, time_path(result.path, CONTROL_DT), time.perf_counter() - t0, None)
+    try:
+        timed = time_path(result.path, CONTROL_DT)
+    except TimingError as exc:  # a path toppra cannot time is no plan: this candidate fails, the search goes on
+        return ArmPlanResult(None, None, time.perf_counter() - t0, Rejection(Reason.NO_PATH, str(exc)))
+    return ArmPlanResult(result.path, timed, time.perf_counter() - t0, None)
 
 
 def move_arm_using_plan(world: World, arm: str, waypoints: np.ndarray, path: Trajectory) -> Generator[None, None, Outcome]:
