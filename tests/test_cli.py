@@ -195,3 +195,12 @@ def test_check_prints_fifty_errors_of_a_file_and_counts_the_rest(tmp_path, capsy
     assert err.count("error[E011]") == 50 and f"{f}: and 10 more error(s) not shown" in err
     assert main(["check", str(f), "--format", "json"]) == 2
     assert len(json.loads(capsys.readouterr().out)) == 60  # the machine-readable list keeps them all
+
+
+def test_a_task_file_over_ten_mebibytes_is_refused_before_it_is_read(tmp_path, capsys):
+    f = tmp_path / "huge.task"
+    with f.open("wb") as out:
+        out.truncate(10 * 1024 * 1024 + 1)  # sparse: no 10 MiB written to disk
+    assert main(["check", str(f)]) == 2
+    assert "at most 10,485,760 bytes" in capsys.readouterr().err
+    assert main(["verify", str(f)]) == 2

@@ -420,10 +420,15 @@ def check_bytes(data: bytes, path: Path | str = "<string>") -> CheckResult:
     return check_source(source, path)
 
 
+MAX_FILE_BYTES = 10 * 1024 * 1024  # a task file larger than this is refused before it is read
+
+
 def check_file(path: Path | str) -> CheckResult:
-    """Read ``path`` and check it; an unreadable or non-UTF-8 file is a diagnostic too."""
+    """Read ``path`` and check it; an unreadable or non-UTF-8 file is a diagnostic too, a file over 10 MiB an InputError."""
     path = Path(path)
     try:
+        if path.is_file() and path.stat().st_size > MAX_FILE_BYTES:
+            raise InputError(f"{path}: {path.stat().st_size:,} bytes; task files are at most {MAX_FILE_BYTES:,} bytes (10 MiB)")
         data = path.read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read {path}: {exc.strerror or exc}") from exc
