@@ -32,10 +32,15 @@ def _verify(task: Path, report: Path, seed: int = 0) -> tuple[int, dict]:
     return code, json.loads(report.read_text())
 
 
-def _load(n: int) -> list[subprocess.Popen]:
-    """n other verifications running beside the test (a loaded machine)."""
+def _verify_under_load(task: Path, report: Path, others: int = 2) -> tuple[int, dict]:
+    """_verify with ``others`` verifications running beside it (a loaded machine)."""
     cmd = [sys.executable, "-m", "arms_bt.cli", "verify", str(ROOT / "tasks" / "regrasp.task"), "--seed", "8"]
-    return [subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for _ in range(n)]
+    load = [subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for _ in range(others)]
+    try:
+        return _verify(task, report)
+    finally:
+        for p in load:
+            p.wait(timeout=120)
 
 
 def test_budget_converts_timeout_to_work() -> None:
@@ -53,12 +58,7 @@ def test_one_millisecond_fails_the_node_with_the_same_count_under_load(tmp_path:
     assert failure["node"] == "t/linked/power_grasp(block)" and failure["reason"] == "budget exhausted"
     assert failure["message"].startswith("budget exhausted (") and "of 20 work units" in failure["message"]
     assert failure["tried"] == sum(failure["counts"].values()) >= 1
-    others = _load(2)
-    try:
-        code, loaded = _verify(task, tmp_path / "loaded.json")
-    finally:
-        for p in others:
-            p.wait(timeout=120)
+    code, loaded = _verify_under_load(task, tmp_path / "loaded.json")
     assert code == 1 and loaded["failure"] == failure
 
 
@@ -66,12 +66,7 @@ def test_a_binding_budget_gives_the_same_report_under_load(tmp_path: Path) -> No
     task = _task(tmp_path, "5ms")  # 100 units: the budget runs out in the middle of the set's IK
     _, idle = _verify(task, tmp_path / "idle.json")
     assert idle["failure"]["reason"] == "budget exhausted" and idle["failure"]["tried"] > 1
-    others = _load(2)
-    try:
-        _, loaded = _verify(task, tmp_path / "loaded.json")
-    finally:
-        for p in others:
-            p.wait(timeout=120)
+    _, loaded = _verify_under_load(task, tmp_path / "loaded.json")
     strip = ("timings",)
     for r in (idle, loaded):
         for b in r["behaviours"]:

@@ -72,12 +72,6 @@ class Estimator:
         sim = self.sim
         return sim.object_speed(name) < RESTING_SPEED and bool(sim.touching(sim.scene.objects[name].geoms, self._support_geoms))
 
-    def _held(self) -> list[tuple[str, str]]:
-        """(arm, object) for every hand whose two finger pads touch a movable object (Gr by touch)."""
-        sim, scene = self.sim, self.sim.scene
-        return [(a, name) for a, info in scene.arms.items() for name, obj in scene.objects.items()
-                if obj.qpos_adr is not None and sim.touching(info.pad_geoms, obj.geoms) == info.pad_geoms]
-
     def observe(self) -> None:
         """One look at the hands: every held object's offset from its hand, averaged since it was grasped.
 
@@ -86,7 +80,7 @@ class Estimator:
         average with weight IN_HAND_GAIN, which follows an object that creeps in the hand while it
         divides the noise by about 4.4 (sqrt(2 / gain - 1)). A sample far from the filter's value (a slip) starts afresh.
         """
-        held = self._held()
+        held = self.sim.held()
         kept: dict[str, _InHand] = {}
         for arm, name in held:
             sample = inv(self.sim.site_pose(arm)) @ self._noisy(self.sim.object_pose(name))

@@ -75,7 +75,7 @@ class Simulation:
         self._pace = (self.time, time.perf_counter())
 
     def step(self, n: int = 1) -> None:
-        self.payload(self.model, self.data, self.touching)
+        self.payload(self)
         if self.mechanisms:
             for _ in range(n):
                 self.mechanisms.step(self.model, self.data)
@@ -129,6 +129,16 @@ class Simulation:
         threads = self.scene.declaration.threads
         return tuple((nut, threads[nut]) for nut, t in self.mechanisms.threads.items()
                      if nut in threads and t.on_thread(self.data))
+
+    def holds(self, arm: str, obj: str) -> bool:
+        """Both finger pads of ``arm`` touch ``obj``: the tactile reading of Gr."""
+        pads = self.scene.arms[arm].pad_geoms
+        return self.touching(pads, self.scene.objects[obj].geoms) == pads
+
+    def held(self) -> list[tuple[str, str]]:
+        """(arm, movable object) for every hand that holds one by touch, arms in the scene's order."""
+        return [(a, name) for a in self.scene.arms for name, o in self.scene.objects.items()
+                if o.qpos_adr is not None and self.holds(a, name)]
 
     def touching(self, geoms_a: frozenset[int], geoms_b: frozenset[int]) -> set[int]:
         """Geoms of ``geoms_a`` in contact with any geom of ``geoms_b``."""

@@ -126,9 +126,13 @@ class Behaviour(ABC):
         """The expected motion from the pre-pose: approach, hand action, leave."""
         return (
             phases.ArmMotion.between(member.arm, member.q_pre, member.q_contact),
-            phases.HandAction(member.arm, "grip", model.GRIP_CLOSED if self.closes_hand else model.GRIP_OPEN),
+            phases.HandAction(member.arm, "grip", self.grip_at_contact(member, objects)),
             phases.ArmMotion.between(member.arm, member.q_contact, *member.q_via, member.q_after),
         )
+
+    def grip_at_contact(self, member: Member, objects: tuple[str, ...]) -> float:
+        """Finger travel [m] the hand is commanded to at the contact pose: closed for a grasp, open for a place."""
+        return model.GRIP_CLOSED if self.closes_hand else model.GRIP_OPEN
 
     @abstractmethod
     def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:

@@ -17,7 +17,7 @@ from arms_bt.reasons import Reason
 
 if TYPE_CHECKING:
     from arms_bt.execution.sim import Simulation
-    from arms_bt.manipulation import phases, sets
+    from arms_bt.manipulation import sets
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
@@ -25,12 +25,11 @@ if TYPE_CHECKING:
     from arms_bt.world.state import WorldState
 else:
     sets = lazy_module("arms_bt.manipulation.sets")
-    phases = lazy_module("arms_bt.manipulation.phases")
     model = lazy_module("arms_bt.scene.model")
     pose = lazy_module("arms_bt.world.pose")
     state = lazy_module("arms_bt.world.state")
 
-__all__ = ["GraspBehaviour", "hand_holds"]
+__all__ = ["GraspBehaviour"]
 
 
 class GraspBehaviour(Behaviour):
@@ -39,15 +38,10 @@ class GraspBehaviour(Behaviour):
     def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
         return sets.load_set(objects[0], self.name).candidates
 
-    def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
-        """Approach, close (to the candidate's own grip travel where its set gives one, else fully), lift."""
+    def grip_at_contact(self, member: Member, objects: tuple[str, ...]) -> float:
+        """The candidate's own grip travel where its set gives one (a gentle pinch), else fully closed."""
         c = next(c for c in sets.load_set(objects[0], self.name).candidates if c.id == member.candidate)
-        close = model.GRIP_CLOSED if c.grip is None else c.grip
-        return (
-            phases.ArmMotion.between(member.arm, member.q_pre, member.q_contact),
-            phases.HandAction(member.arm, "grip", close),
-            phases.ArmMotion.between(member.arm, member.q_contact, *member.q_via, member.q_after),
-        )
+        return model.GRIP_CLOSED if c.grip is None else c.grip
 
     def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
         contact = world.objects[objects[0]] @ c.T
@@ -61,12 +55,6 @@ class GraspBehaviour(Behaviour):
 
     def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
         obj = objects[0]
-        if hand_holds(sim, arm, obj):
+        if sim.holds(arm, obj):
             return Outcome(True, f"{arm} hand holds {obj}")
         return Outcome.failed(Reason.NOT_GRASPED, f"{arm} hand does not hold {obj} after {self.name}", obj)
-
-
-def hand_holds(sim: Simulation, arm: str, obj: str) -> bool:
-    """Both finger pads of ``arm`` touch ``obj`` (the tactile reading of Gr)."""
-    pads = sim.scene.arms[arm].pad_geoms
-    return sim.touching(pads, sim.scene.objects[obj].geoms) == pads
