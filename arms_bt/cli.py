@@ -55,6 +55,15 @@ def _bounded(kind: type[int] | type[float], upper: float) -> Callable[[str], int
     return parse
 
 
+def _perturbation(text: str) -> Any:
+    from arms_bt.execution.perturb import Perturbation
+
+    try:
+        return Perturbation.parse(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="arms-bt", description="Behaviour-tree executive for two-armed manipulation.")
     p.add_argument("--version", action="version", version=f"arms-bt {__version__}")
@@ -91,6 +100,14 @@ def _parser() -> argparse.ArgumentParser:
                             "and report which are feasible from the current world")
         if name == "run":
             s.add_argument("--realtime", action="store_true", help="execute no faster than real time (to watch it live)")
+            s.add_argument("--perturb", action="append", default=[], type=_perturbation, metavar="KIND:ARGS@WHEN",
+                           help="change the world during execution (repeatable): open:ARM, move:OBJ:DX,DY,DZ, "
+                                "rotate:OBJ:DEG or friction:NAME:SCALE, @start, @t=S, @before=NODE or @after=NODE, "
+                                "each optionally +S seconds; see README.md")
+            s.add_argument("--monitor", choices=("on", "off"), default="on",
+                           help="watch every motion and stop it on a lost grasp, an unplanned contact or a tracking error")
+            s.add_argument("--recovery", choices=("on", "off"), default="on",
+                           help="after a failure, clear the hand and re-enter the linked group at the member whose fact was lost")
     render_command.add_parser(sub)
     from arms_bt.evaluation.arguments import add_parser as add_eval
 
@@ -184,7 +201,9 @@ def _session(args: argparse.Namespace) -> int:
         if out is not None and out.is_dir():
             raise InputError(f"{out} is a folder, not a file")
     request = Request(args.file, args.task, args.seed, args.noise, args.report, args.rerun, args.spawn,
-                      realtime=getattr(args, "realtime", False), all_routes=args.all_routes)
+                      realtime=getattr(args, "realtime", False), all_routes=args.all_routes,
+                      perturb=tuple(getattr(args, "perturb", ())), monitor=getattr(args, "monitor", "on") == "on",
+                      recovery=getattr(args, "recovery", "on") == "on")
     session = Session(request, args.command)
     report = session.report
     try:

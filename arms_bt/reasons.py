@@ -39,6 +39,12 @@ class Reason(Enum):
     NOT_ENGAGED = "tool not engaged"
     NOT_REMOVED = "not removed"
     REPLAN_FAILED = "re-planning failed"
+    # execution: what the monitor saw while a motion ran, or what the safety check refused before it
+    LOST_GRASP = "lost grasp"
+    UNPLANNED_CONTACT = "unplanned contact"
+    TRACKING = "tracking error"
+    UNSTABLE = "physics unstable"
+    UNSAFE = "unsafe trajectory"
     OFF_ROUTE = "not on the route that verification chose"
 
 
@@ -54,6 +60,10 @@ class Rejection:
             return self.reason.value
         if self.reason is Reason.IN_COLLISION:
             return f"{self.reason.value} with {self.detail}"
+        if self.reason is Reason.LOST_GRASP:
+            return f"{self.reason.value} of {self.detail}"
+        if self.reason in (Reason.UNPLANNED_CONTACT, Reason.TRACKING, Reason.UNSTABLE, Reason.UNSAFE):
+            return f"{self.reason.value}: {self.detail}"
         return f"{self.reason.value} ({self.detail})"
 
 

@@ -24,6 +24,7 @@ from arms_bt.reasons import Reason
 
 if TYPE_CHECKING:
     from arms_bt.dsl.ast import Program, Task
+    from arms_bt.execution.perturb import Perturbation, Perturber
     from arms_bt.execution.sim import Simulation
     from arms_bt.executive.execute import Executor
     from arms_bt.executive.plan import BehStep, Plan
@@ -43,6 +44,9 @@ class Request:
     spawn: bool = False  # or stream it to a live rerun viewer
     realtime: bool = False  # execute no faster than real time
     all_routes: bool = False  # verify every alternative of every choose (a feasibility certificate)
+    perturb: tuple[Perturbation, ...] = ()  # changes to the world during execution (arms_bt/execution/perturb.py)
+    monitor: bool = True  # watch every motion (lost grasp, unplanned contact, tracking) and stop it on a violation
+    recovery: bool = True  # after a failure: clear the hand, re-enter the linked group whose fact was lost
 
 
 def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
@@ -73,6 +77,7 @@ class Session:
         self.sim: Simulation | None = None  # set by verify(); the CLI holds its arms on an interrupt
         self.executor: Executor | None = None
         self.recorder: Recorder | None = None
+        self.perturber: Perturber | None = None
 
     def verify(self) -> tuple[TaskRoot, Plan]:
         from arms_bt.execution.estimator import Estimator
@@ -90,6 +95,11 @@ class Session:
             if self.scenes is not None:
                 self.scenes[self.scene_path] = scene
         self.sim = sim = Simulation(scene, self.request.seed)
+        if self.request.perturb:  # checked against the scene and the tree before any planning
+            from arms_bt.execution.perturb import Perturber
+            from arms_bt.executive.tree import node_path
+
+            self.perturber = Perturber(self.request.perturb, sim, [node_path(n) for n in root.iterate()])
         self.estimator = Estimator(sim, self.request.noise, self.request.seed)
         self.ctx = PlanningContext(scene, self.request.seed)
         if self.request.rerun is not None or self.request.spawn:
@@ -134,7 +144,8 @@ class Session:
         t0 = time.perf_counter()
         if self.request.realtime:
             sim.realtime()
-        self.executor = executor = Executor(self.ctx, plan, PhysicalWorld(sim, self.estimator, self.ctx),
+        world = PhysicalWorld(sim, self.estimator, self.ctx, monitor=self.request.monitor)
+        self.executor = executor = Executor(self.ctx, plan, world, recovery=self.request.recovery, perturber=self.perturber,
                                             on_event=self.recorder.log_event if self.recorder else None)
         try:
             status = tick_to_end(root, executor)
@@ -143,6 +154,9 @@ class Session:
             self.report.simulated_time = round(sim.time, 4)
             self.report.events = [e.__dict__ for e in executor.events]
             self.report.routes = dict(plan.routes)
+            self.report.replans = list(executor.replans)
+            self.report.recoveries = list(executor.recoveries)
+            self.report.perturbations = list(self.perturber.applied) if self.perturber else []
         sim.hold()
         sim.run(0.5)
         checks = final_check(executor)

@@ -18,11 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from arms_bt.execution.safety import START_BOUND
 from arms_bt.executive.budget import Budget
 from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.plan import ManipulationSetResult, Tried
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
-from arms_bt.manipulation.phases import CONTROL_DT, ArmMotion
+from arms_bt.manipulation.phases import CONTROL_DT, ArmMotion, Watch
 from arms_bt.planning.collision import PLANNING_MARGIN
 from arms_bt.planning.explain import collision_partner
 from arms_bt.planning.timing import TimingError, Trajectory, time_path
@@ -146,20 +147,30 @@ def plan_arm_to_pose(ctx: PlanningContext, world: WorldState, member: Member, bu
     return ArmPlanResult(result.path, timed, time.perf_counter() - t0, None)
 
 
-def move_arm_using_plan(world: World, arm: str, waypoints: np.ndarray, path: Trajectory) -> Generator[None, None, Outcome]:
-    """MOVE ARM USING PLAN: follow a planned path, re-timed from the measured start if the arm is not quite there."""
+def move_arm_using_plan(
+    world: World, arm: str, waypoints: np.ndarray, path: Trajectory, keeps: tuple[str, ...] = (),
+) -> Generator[None, None, Outcome]:
+    """MOVE ARM USING PLAN: follow a planned path, touching nothing, with ``keeps`` in the hand throughout.
+
+    A path whose start is within START_BOUND of the measured joint state is re-anchored there (re-timed
+    from it); one further away is refused by the safety check before anything moves.
+    """
     traj = path
     q_now = world.joint_values(arm)
-    if np.max(np.abs(q_now - traj.q[0])) > START_TOL:
+    if START_TOL < np.max(np.abs(q_now - traj.q[0])) <= START_BOUND and np.isfinite(waypoints).all():
         traj = time_path(np.vstack([q_now, waypoints[1:]]), CONTROL_DT)
-    yield from world.perform(ArmMotion(arm, traj.q[[0, -1]], traj))
+    stopped = yield from world.perform(ArmMotion(arm, traj.q[[0, -1]], traj, Watch(keeps, contact_free=True)))
+    if stopped is not None:
+        return stopped
     return Outcome(True, f"followed {len(traj.q)} samples, {traj.duration:.2f} s")
 
 
 def move_for_behavior(world: World, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Generator[None, None, Outcome]:
     """MOVE FOR BEHAVIOR: the behaviour's expected motion from the pre-pose, then its end-conditions."""
     for phase in behaviour.motion(member, objects):
-        yield from world.perform(phase)
+        stopped = yield from world.perform(phase)
+        if stopped is not None:
+            return stopped
     return world.conclude(behaviour, member, objects)
 
 

@@ -13,13 +13,18 @@ executive/atomic.py; the leaves call them with this executor's world.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import time
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
+import numpy as np
 import py_trees
 from py_trees.common import Status
 
+from arms_bt.execution.safety import START_BOUND
 from arms_bt.executive.context import PlanningContext
+from arms_bt.executive.node import Identified
 from arms_bt.executive.plan import BehStep, Failure, Plan
 from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq, node_path
 from arms_bt.executive.verify import Verifier, unwrap
@@ -27,6 +32,14 @@ from arms_bt.executive.worlds import PhysicalWorld
 from arms_bt.manipulation.behaviour import Outcome
 from arms_bt.reasons import Reason
 from arms_bt.world.state import WorldState, drift
+
+if TYPE_CHECKING:
+    from arms_bt.execution.perturb import Perturber
+
+MAX_REENTRIES = 2  # re-entries into one linked group before it fails (and the enclosing choose falls back)
+CLEAR_LIFT = 0.05  # [m] the hand is lifted this far before a new approach
+SETTLE_LIMIT = 2.0  # [s] longest wait for dropped objects to come to rest
+AT_REST = 0.01  # [m/s]
 
 
 @dataclass
@@ -49,6 +62,15 @@ class Executor:
     ran: list[str] = field(default_factory=list)  # beh nodes whose behaviour ran to its end, in order
     outcomes: dict[str, Outcome] = field(default_factory=dict)  # the last outcome of each beh that ran
     on_event: Callable[[float, str, str], None] | None = None  # (sim time, node, message), e.g. a recorder
+    recovery: bool = True  # clear the hand before a retry, re-enter a linked group at the member whose fact was lost
+    perturber: Perturber | None = None
+    replans: list[dict[str, object]] = field(default_factory=list)  # every re-plan: why, when, how long, what changed
+    recoveries: list[dict[str, object]] = field(default_factory=list)  # every re-entry into a linked group
+    reentries: dict[str, int] = field(default_factory=dict)  # linked group id -> re-entries so far
+    reentered: dict[str, str] = field(default_factory=dict)  # beh id -> why it is re-planned on re-entry
+    to_clear: str | None = None  # the arm whose hand a failure left on or near an object
+    failed_at: float = -1.0  # [s] simulated time of the last failure during execution
+    cleared_at: float = -1.0  # [s] simulated time of the last recovery of a hand
 
     def __post_init__(self) -> None:
         self.steps = dict(self.plan.steps)
@@ -61,25 +83,44 @@ class Executor:
     def estimate(self) -> WorldState:
         return self.world.estimate()
 
-    def prepare(self, beh: BehSeq) -> tuple[bool, str]:
-        """ESTIMATE WORLD STATE of a beh: re-plan it if W_est drifted from the prediction."""
+    def estimate_only(self) -> Generator[None, None, Outcome]:
+        """ESTIMATE WORLD STATE outside a beh."""
+        self.world.estimate()
+        yield from ()
+        return Outcome(True, "estimated")
+
+    def prepare(self, beh: BehSeq) -> Generator[None, None, Outcome]:
+        """ESTIMATE WORLD STATE of a beh: recover after a failure, then re-plan it if W_est drifted from the prediction."""
         step = self.steps.get(beh.node_id)
         if step is None and not self._on_route(beh):
-            return False, Reason.OFF_ROUTE.value
+            return Outcome.failed(Reason.OFF_ROUTE, Reason.OFF_ROUTE.value)
+        if self.to_clear is not None and self.recovery:
+            yield from self._clear(beh.node_id, self.to_clear)
+        self.to_clear = None
+        t0 = time.perf_counter()
         w_est = self.world.estimate()
         why = None
         if step is None:
             why = "falling back to this route"
             self.plan.routes.update(_routes_above(beh))
+        elif beh.node_id in self.reentered:
+            why = self.reentered.pop(beh.node_id)
         elif beh.node_id in self.attempted:
+            lost = self._lost(step, w_est)
+            if lost and self.recovery:  # no retry of this beh can bring it back: the linked group re-enters earlier
+                return Outcome.failed(Reason.LOST_GRASP, f"not retried: {lost[0][1]} is no longer in the {lost[0][0]} hand",
+                                      lost[0][1])
             why = "retry after a failure"
         else:
             d = drift(step.before, w_est, beh.objects)
+            off = float(np.max(np.abs(w_est.arms[step.arm] - step.before.arms[step.arm])))
             if d.exceeds(beh.options.tolerance):
                 why = f"W_est drifted {d.position * 1000:.1f} mm from W_model" if not d.grasps_differ else "grasp state differs"
+            elif off > START_BOUND:
+                why = f"the {step.arm} arm is {off:.3f} rad from where W_model has it"
         self.attempted.add(beh.node_id)
         if why is None:
-            return True, "W_est within tolerance"
+            return Outcome(True, "W_est within tolerance")
         verifier = Verifier(self.ctx)
         linked, index = _linked_member(beh)
         if linked is not None:
@@ -89,14 +130,84 @@ class Executor:
         else:
             self.log(beh.node_id, f"re-planning: {why}")
             solution = next(verifier.solve(beh, w_est), None)
+        elapsed = time.perf_counter() - t0
+        record = {"node": beh.node_id, "why": why, "time": round(self.world.sim.time, 4), "seconds": round(elapsed, 4),
+                  "drift_mm": round(1000 * drift(step.before, w_est, beh.objects).position, 2) if step else None,
+                  "before": step.member.candidate if step else None}
+        self.replans.append(record)
         if solution is None:
             self.failure = verifier.blame(0)
             self._fall_back(beh)
-            return False, f"{Reason.REPLAN_FAILED.value}: {self.failure.message if self.failure else 'no plan'}"
+            record["outcome"] = self.failure.message if self.failure else "no plan"
+            return Outcome.failed(Reason.REPLAN_FAILED, f"{Reason.REPLAN_FAILED.value}: {record['outcome']}")
         _, steps, routes = solution
         self.steps.update({s.node: s for s in steps})
         self.plan.routes.update(dict(routes))
-        return True, f"re-planned: {why}"
+        record["outcome"], record["after"] = "planned", self.steps[beh.node_id].member.candidate
+        return Outcome(True, f"re-planned: {why}")  # its wall time is in the report's replans, not in the event log
+
+    def _clear(self, node: str, arm: str) -> Generator[None, None, None]:
+        """Before a new approach: open the hand, lift it clear, and let what it dropped come to rest."""
+        from arms_bt.manipulation.behaviour import lift
+        from arms_bt.manipulation.phases import ArmMotion, HandAction
+        from arms_bt.scene.model import GRIP_OPEN
+
+        sim, world = self.world.sim, self.world
+        self.cleared_at = sim.time
+        self.log(node, f"recovering: opening the {arm} hand and lifting it clear")
+        yield from world.perform(HandAction(arm, "grip", GRIP_OPEN, 0.4))
+        q_now = world.joint_values(arm)
+        up = world.resolve(arm, [lift(sim.site_pose(arm), CLEAR_LIFT)], q_now)
+        if up is not None:
+            yield from world.perform(ArmMotion.between(arm, q_now, up[0]))
+        t_end = sim.time + SETTLE_LIMIT
+        movable = [n for n, o in sim.scene.objects.items() if o.qpos_adr is not None]
+        while sim.time < t_end and any(sim.object_speed(n) > AT_REST for n in movable):
+            sim.step(25)
+            yield
+
+    @staticmethod
+    def _lost(step: BehStep, w_est: WorldState) -> list[tuple[str, str]]:
+        """(arm, object) grasps that W_model predicted before ``step`` and W_est no longer shows."""
+        held_now = {(g.arm, g.object) for g in w_est.grasps}
+        return [(g.arm, g.object) for g in step.before.grasps if (g.arm, g.object) not in held_now]
+
+    def reentry(self, linked: LinkedSeq) -> int | None:
+        """After a member of ``linked`` failed: the member to re-enter at, if the failure lost a fact that one established.
+
+        A fact is lost when W_model predicted, before the failed member, an object in a hand that W_est no
+        longer has there; the group is re-entered at the latest member up to the failed one that grasps that
+        object (re-planned from W_est, after the hand is cleared), at most MAX_REENTRIES times per group.
+        """
+        if not self.recovery or self.failure is None or self.reentries.get(linked.node_id, 0) >= MAX_REENTRIES:
+            return None
+        members = [unwrap(c) for c in linked.children]
+        ids = [node_path(m) for m in members]
+        failed = self.failure.node
+        if failed not in ids or failed not in self.steps:
+            return None
+        i = ids.index(failed)
+        lost = self._lost(self.steps[failed], self.world.estimate())
+        if not lost:
+            return None
+        from arms_bt.manipulation.behaviours import implementation
+
+        for j in range(i, -1, -1):
+            step = self.steps.get(ids[j])
+            if step is None:
+                continue
+            if implementation(step.behaviour).closes_hand and any(obj == step.objects[0] for _, obj in lost):
+                self.reentries[linked.node_id] = self.reentries.get(linked.node_id, 0) + 1
+                why = f"re-entering at {members[j].name}: {self.failure.message}"
+                self.log(linked.node_id, why)
+                self.recoveries.append({"group": linked.node_id, "at": ids[j], "after": failed,
+                                        "why": self.failure.message, "time": round(self.world.sim.time, 4)})
+                self.reentered[ids[j]] = why  # re-planned from W_est with the members after it, which then run as planned
+                self.attempted.difference_update(ids[j:])
+                if self.cleared_at < self.failed_at:  # a retry of the failed member has not cleared the hand already
+                    self.to_clear = self.steps[failed].arm
+                return j
+        return None
 
     def _on_route(self, beh: BehSeq) -> bool:
         """False inside an alternative that verification did not choose (unless the chosen one failed since)."""
@@ -110,6 +221,14 @@ class Executor:
     def step(self, beh: BehSeq) -> BehStep:
         return self.steps[beh.node_id]
 
+    def motion_failed(self, beh: BehSeq, outcome: Outcome) -> None:
+        """MOVE ARM USING PLAN was stopped by the monitor or refused by the safety check."""
+        reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
+        self.failure = Failure(beh.node_id, reason, outcome.message)
+        self.to_clear, self.failed_at = self.steps[beh.node_id].arm, self.world.sim.time
+        self._fall_back(beh)
+        self.log(beh.node_id, outcome.message)
+
     def conclude(self, beh: BehSeq, outcome: Outcome) -> None:
         """MOVE FOR BEHAVIOR ended with ``outcome`` (read from physics)."""
         self.ran.append(beh.node_id)
@@ -117,6 +236,7 @@ class Executor:
         if not outcome.ok:
             reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
             self.failure = Failure(beh.node_id, reason, outcome.message)
+            self.to_clear, self.failed_at = self.steps[beh.node_id].arm, self.world.sim.time
             self._fall_back(beh)
         self.log(beh.node_id, outcome.message)
 
@@ -129,6 +249,11 @@ class Executor:
 
     def hold(self) -> None:
         self.world.sim.hold()
+
+    def node_event(self, node: str, event: str) -> None:
+        """A node starts ("before") or ends ("after"): perturbations scheduled there apply."""
+        if self.perturber is not None:
+            self.perturber.node_event(node, event)
 
 
 def _routes_above(beh: BehSeq) -> dict[str, str]:
@@ -158,6 +283,11 @@ def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_tick
     """Tick until the root finishes; status changes go to the executor's event log."""
     tree = py_trees.trees.BehaviourTree(root)
     tree.setup(executor=executor)
+    for node in root.iterate():
+        if isinstance(node, Identified):
+            node.on_event = executor.node_event
+    if executor.perturber is not None:
+        executor.perturber.started()
     last: dict[str, Status] = {}
 
     def record(t: py_trees.trees.BehaviourTree) -> None:

@@ -55,20 +55,6 @@ class AtomicTask(Identified, py_trees.behaviour.Behaviour):
         return cast("BehSeq", self.parent)
 
 
-class EstimateWorldState(AtomicTask):
-    """W_est from the estimator; inside a beh, re-plans the beh when W_est drifted from W_model."""
-
-    def update(self) -> Status:
-        ex = self._ex()
-        if not hasattr(self.parent, "behaviour"):
-            ex.estimate()
-            self.feedback_message = "estimated"
-            return Status.SUCCESS
-        ok, message = ex.prepare(self.beh)
-        self.feedback_message = message
-        return Status.SUCCESS if ok else Status.FAILURE
-
-
 class GenerateManipulationSet(AtomicTask):
     """Reports the member that verification (or a re-plan from W_est) chose from the manipulation set."""
 
@@ -96,6 +82,7 @@ class _Motion(AtomicTask):
         raise NotImplementedError
 
     def initialise(self) -> None:
+        super().initialise()
         self._motion = self.start(self._ex())
 
     def update(self) -> Status:
@@ -110,18 +97,39 @@ class _Motion(AtomicTask):
         return Status.RUNNING
 
     def finished(self, ex: Executor, outcome: Outcome) -> None:
-        """What the executor records of the outcome."""
+        """What the executor records of the outcome: a stopped motion fails its beh."""
+        if not outcome.ok:
+            ex.motion_failed(self.beh, outcome)
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self.executor is not None:
             self.executor.hold()
         self._motion = None
+        super().terminate(new_status)
+
+
+class EstimateWorldState(_Motion):
+    """W_est from the estimator; inside a beh, re-plans the beh when W_est drifted from W_model.
+
+    After a failure it first recovers (the hand opened and lifted clear, the objects left to come to
+    rest), which takes physics slices like a motion.
+    """
+
+    def start(self, ex: Executor) -> Generator[None, None, Outcome]:
+        if not hasattr(self.parent, "behaviour"):
+            return ex.estimate_only()
+        return ex.prepare(self.beh)
+
+    def finished(self, ex: Executor, outcome: Outcome) -> None:
+        """prepare() records what it decided."""
 
 
 class MoveArmUsingPlan(_Motion):
     def start(self, ex: Executor) -> Generator[None, None, Outcome]:
         step = ex.step(self.beh)
-        return atomic.move_arm_using_plan(ex.world, step.arm, step.waypoints, step.path)
+        grasp = step.before.grasp_of(step.arm)  # what verification predicts this hand holds on the way
+        return atomic.move_arm_using_plan(ex.world, step.arm, step.waypoints, step.path,
+                                          keeps=(grasp.object,) if grasp else ())
 
 
 class MoveForBehavior(_Motion):

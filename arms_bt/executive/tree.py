@@ -9,9 +9,12 @@ decorator when ``retry`` > 0). Every node gets a readable, unique ``node_id``.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import replace
+from typing import Any
 
 import py_trees
+from py_trees.common import Status
 from py_trees.composites import Composite
 
 from arms_bt.dsl import ast as a
@@ -31,7 +34,29 @@ class SeqNode(Identified, py_trees.composites.Sequence):
 
 
 class LinkedSeq(Identified, py_trees.composites.Sequence):
-    """EXECUTE LINKED SEQ: members' choices searched jointly with backtracking."""
+    """EXECUTE LINKED SEQ: members' choices searched jointly with backtracking.
+
+    During execution, a member that fails having lost a fact that an earlier member established (the
+    object dropped from the hand) does not fail the group: the executor names the member to re-enter
+    at, and the group runs on from there (re-planned from W_est).
+    """
+
+    executor: Any = None
+
+    def setup(self, **kwargs: Any) -> None:
+        self.executor = kwargs.get("executor")
+
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
+        for node in super().tick():
+            if node is self and self.status == Status.FAILURE and self.executor is not None:
+                index = self.executor.reentry(self)
+                if index is not None:
+                    for child in self.children[index:]:
+                        if child.status != Status.INVALID:
+                            child.stop(Status.INVALID)
+                    self.current_child = self.children[index]
+                    self.status = Status.RUNNING
+            yield node
 
 
 class ChooseNode(Identified, py_trees.composites.Selector):

@@ -8,12 +8,14 @@ and the verifier call the same atomic tasks on either.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Generator, Iterator
 
 import numpy as np
 from numpy.typing import NDArray
 
 from arms_bt.execution.estimator import Estimator
+from arms_bt.execution.monitor import Monitor, MotionStopped
+from arms_bt.execution.safety import Limits, check_trajectory
 from arms_bt.execution.sim import Simulation
 from arms_bt.executive.context import PlanningContext
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
@@ -28,6 +30,7 @@ STEPS_PER_TICK = 50  # physics steps per tree tick while a motion runs (0.1 s)
 CONTROL_PERIOD = 0.01  # [s] the arm servos take a new trajectory sample every 10 ms (100 Hz); physics steps at 2 ms
 SETTLE_TOL = 0.01  # [rad] tracking error at which a motion counts as finished
 SETTLE_MAX = 0.6  # [s]
+DEADLINE_FACTOR, DEADLINE_SLACK = 1.1, 0.5  # a motion ends by 1.1 x its planned duration + 0.5 s (simulated time)
 HAND_RAMP = 0.6  # share of a hand action's time over which its command is ramped
 
 
@@ -43,9 +46,10 @@ class ModelWorld:
     def joint_values(self, arm: str) -> NDArray[np.float64]:
         return self.world.arms[arm]
 
-    def perform(self, phase: Phase) -> Iterator[None]:
+    def perform(self, phase: Phase) -> Generator[None, None, Outcome | None]:
         phase.simulate(self)
         yield from ()
+        return None
 
     def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
         self.world = behaviour.effect(self.ctx.scene, self.world, member, objects)
@@ -75,8 +79,11 @@ class PhysicalWorld:
     per ``next()``, so that a py_trees leaf can run them without blocking.
     """
 
-    def __init__(self, sim: Simulation, estimator: Estimator, ctx: PlanningContext | None = None) -> None:
+    def __init__(self, sim: Simulation, estimator: Estimator, ctx: PlanningContext | None = None,
+                 monitor: bool = True) -> None:
         self.sim, self.estimator, self.ctx = sim, estimator, ctx  # ctx: the robot's kinematics, for corrections
+        self.monitor = Monitor(sim, enabled=monitor)
+        self.last_estimate: WorldState | None = None  # W_est as the executive last estimated it
 
     def resolve(self, arm: str, targets: list[Mat4], q_seed: NDArray[np.float64]) -> list[NDArray[np.float64]] | None:
         """Joint values reaching each tool-site pose in turn from q_seed (mink IK on W_est), or None if one has none."""
@@ -93,23 +100,50 @@ class PhysicalWorld:
         return out
 
     def estimate(self) -> WorldState:
-        return self.estimator.estimate()
+        self.last_estimate = self.estimator.estimate()
+        return self.last_estimate
 
     def joint_values(self, arm: str) -> NDArray[np.float64]:
         return self.sim.data.qpos[self.sim.scene.arms[arm].qpos_adr].copy()
 
-    def perform(self, phase: Phase) -> Iterator[None]:
-        for _ in phase.execute(self):
-            self.estimator.observe()  # the hands are watched while they move
-            yield
+    def perform(self, phase: Phase) -> Generator[None, None, Outcome | None]:
+        """Run one phase under the monitor: None when it ran to its end, else why it was stopped (the arms held)."""
+        self.monitor.begin(phase.arm, phase.watch)
+        try:
+            for _ in phase.execute(self):
+                self.estimator.observe()  # the hands are watched while they move
+                yield
+        except MotionStopped as stop:
+            self.sim.hold()
+            r = stop.rejection
+            return Outcome.failed(r.reason, f"{r} at t={stop.time:.3f} s", r.detail, time=round(stop.time, 4))
+        return None
+
+    def check(self, q_cmd: NDArray[np.float64] | None = None) -> None:
+        """The monitor's reading now: raises MotionStopped (the phase ends here) on a violation."""
+        rejection = self.monitor.check(q_cmd)
+        if rejection is not None:
+            raise MotionStopped(rejection, self.sim.time)
+
+    def _refuse_unsafe(self, arm: str, traj: Trajectory) -> None:
+        """The safety check of a trajectory before its first sample is sent (MotionStopped if refused)."""
+        info = self.sim.scene.arms[arm]
+        first_invalid = None
+        if self.monitor.watch.contact_free and self.ctx is not None and self.last_estimate is not None:
+            first_invalid = self.ctx.checker(self.last_estimate, arm, margin=0.0).first_invalid
+        rejection = check_trajectory(traj, Limits(info.lower, info.upper), self.joint_values(arm), first_invalid)
+        if rejection is not None:
+            raise MotionStopped(rejection, self.sim.time)
 
     def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
         return behaviour.success(self.sim, member.arm, objects)
 
     def track(self, arm: str, traj: Trajectory) -> Iterator[None]:
         """Send the trajectory's samples to the arm's position actuators, then let it settle."""
+        self._refuse_unsafe(arm, traj)
         info = self.sim.scene.arms[arm]
         d = self.sim.data
+        deadline = self.sim.time + DEADLINE_FACTOR * traj.duration + DEADLINE_SLACK
         every = max(1, int(round(CONTROL_PERIOD / traj.dt)))  # samples per servo update
         stride = max(1, int(round(every * traj.dt / self.sim.model.opt.timestep)))
         per_tick = max(1, STEPS_PER_TICK // stride)
@@ -117,12 +151,14 @@ class PhysicalWorld:
         for k, q in enumerate(samples):
             d.ctrl[info.ctrl_adr] = q
             self.sim.step(stride)
+            self.check(q)
             if k % per_tick == per_tick - 1:
                 yield
         d.ctrl[info.ctrl_adr] = traj.q[-1]
-        t_end = self.sim.time + SETTLE_MAX
+        t_end = min(self.sim.time + SETTLE_MAX, deadline)
         while self.sim.time < t_end and np.max(np.abs(d.qpos[info.qpos_adr] - traj.q[-1])) > SETTLE_TOL:
             self.sim.step(10)
+            self.check(traj.q[-1])
         yield
 
     def hand(self, arm: str, actuator: Actuator, value: float, duration: float) -> Iterator[None]:
@@ -139,5 +175,6 @@ class PhysicalWorld:
             for j in range(k, min(k + STEPS_PER_TICK, steps), 10):
                 d.ctrl[adr] = start + (value - start) * min(1.0, (j + 10) / ramp)
                 self.sim.step(min(10, steps - j))
+                self.check()
             yield
         d.ctrl[adr] = value

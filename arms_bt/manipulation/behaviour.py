@@ -123,11 +123,17 @@ class Behaviour(ABC):
         return frozenset(objects)
 
     def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
-        """The expected motion from the pre-pose: approach, hand action, leave."""
+        """The expected motion from the pre-pose: approach, hand action, leave.
+
+        The monitor watches that a grasp keeps its object in the hand as it lifts, and that a place
+        keeps it until it lets go.
+        """
+        obj = (objects[0],)
         return (
-            phases.ArmMotion.between(member.arm, member.q_pre, member.q_contact),
+            phases.ArmMotion.between(member.arm, member.q_pre, member.q_contact, keeps=() if self.closes_hand else obj),
             phases.HandAction(member.arm, "grip", self.grip_at_contact(member, objects)),
-            phases.ArmMotion.between(member.arm, member.q_contact, *member.q_via, member.q_after),
+            phases.ArmMotion.between(member.arm, member.q_contact, *member.q_via, member.q_after,
+                                     keeps=obj if self.closes_hand else ()),
         )
 
     def grip_at_contact(self, member: Member, objects: tuple[str, ...]) -> float:

@@ -24,7 +24,7 @@ from arms_bt.planning.timing import Trajectory, time_path
 if TYPE_CHECKING:
     from arms_bt.executive.worlds import ModelWorld, PhysicalWorld
 
-__all__ = ["CONTROL_DT", "BEHAVIOUR_SPEED", "ArmMotion", "HandAction", "Phase"]
+__all__ = ["CONTROL_DT", "BEHAVIOUR_SPEED", "ArmMotion", "HandAction", "Phase", "Watch"]
 
 CONTROL_DT = 0.002  # [s] trajectories are sampled at the physics step
 BEHAVIOUR_SPEED = 0.5  # [rad/s] joint speed limit of a behaviour's own (contact) motions
@@ -33,9 +33,26 @@ BEHAVIOUR_ACCEL = 1.0  # [rad/s^2]
 Actuator = Literal["grip", "trigger"]
 
 
+@dataclass(frozen=True)
+class Watch:
+    """What the execution monitor watches while a phase runs (verification's prediction for that moment).
+
+    ``keeps``: objects that must stay in this arm's hand throughout (Gr read from the pads' contacts);
+    ``contact_free``: the arm and what it holds may touch nothing else (a planned transit motion; a
+    behaviour's own motion touches its objects and their supports by design). The arm's tracking of
+    its trajectory and MuJoCo's own warnings are watched in every phase.
+    """
+
+    keeps: tuple[str, ...] = ()
+    contact_free: bool = False
+
+
 class Phase(Protocol):
     @property
     def arm(self) -> str: ...
+
+    @property
+    def watch(self) -> Watch: ...
 
     def simulate(self, world: ModelWorld) -> None: ...
 
@@ -54,11 +71,12 @@ class ArmMotion:
     arm: str
     waypoints: NDArray[np.float64]  # shape (N, 7)
     timed: Trajectory | None = None
+    watch: Watch = Watch()
 
     @classmethod
-    def between(cls, arm: str, *qs: NDArray[np.float64]) -> ArmMotion:
+    def between(cls, arm: str, *qs: NDArray[np.float64], keeps: tuple[str, ...] = ()) -> ArmMotion:
         """A slow joint-interpolated motion through the given joint values (a behaviour's own motion)."""
-        return cls(arm, np.array(qs))
+        return cls(arm, np.array(qs), watch=Watch(keeps))
 
     @cached_property
     def trajectory(self) -> Trajectory:
@@ -70,6 +88,16 @@ class ArmMotion:
         world.set_arm(self.arm, self.waypoints[-1])
 
     def execute(self, world: PhysicalWorld) -> Iterator[None]:
+        """Track the trajectory; a behaviour's own (untimed) motion starts from where the arm is.
+
+        The expected motion's first waypoint is where W_model left the arm; in physics the phase before
+        (a follow, a settle) may have left it a few centimetres of joint travel away.
+        """
+        if self.timed is None:
+            q_now = world.joint_values(self.arm)
+            if np.max(np.abs(q_now - self.waypoints[0])) > 1e-4:
+                moved = np.vstack([q_now, self.waypoints[1:]])
+                return world.track(self.arm, time_path(moved, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL))
         return world.track(self.arm, self.trajectory)
 
 
@@ -81,6 +109,7 @@ class HandAction:
     actuator: Actuator
     value: float
     duration: float = 0.5  # [s]
+    watch: Watch = Watch()
 
     def simulate(self, world: ModelWorld) -> None:
         world.set_hand(self.arm, self.actuator, self.value)

@@ -33,6 +33,9 @@ class Report:
     final_check: list[dict[str, Any]] = field(default_factory=list)
     events: list[dict[str, Any]] = field(default_factory=list)
     simulated_time: float = 0.0  # [s]
+    replans: list[dict[str, Any]] = field(default_factory=list)  # during execution: node, why, time, seconds, drift, before/after
+    recoveries: list[dict[str, Any]] = field(default_factory=list)  # re-entries into linked groups after a lost fact
+    perturbations: list[dict[str, Any]] = field(default_factory=list)  # what --perturb changed, and when
 
     def add_plan(self, plan: Plan) -> None:
         self.behaviours = [
@@ -78,4 +81,5 @@ def comparable(report: dict[str, Any]) -> dict[str, Any]:
     """A report without its timings, for 'same seed, same outcome' comparisons."""
     out = {k: v for k, v in report.items() if k not in ("timings",)}
     out["behaviours"] = [{k: v for k, v in b.items() if k != "planning_time"} for b in report.get("behaviours", [])]
+    out["replans"] = [{k: v for k, v in r.items() if k != "seconds"} for r in report.get("replans", [])]
     return out

@@ -8,7 +8,7 @@ steps MuJoCo and reads the end-conditions back from physics.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Generator
 from typing import TYPE_CHECKING, Protocol
 
 if TYPE_CHECKING:
@@ -31,8 +31,11 @@ class World(Protocol):
         """The arm's joint values now [rad], shape (7,)."""
         ...
 
-    def perform(self, phase: Phase) -> Iterator[None]:
-        """Apply one phase of a motion: one ``next()`` per slice of physics (none on W_model)."""
+    def perform(self, phase: Phase) -> Generator[None, None, Outcome | None]:
+        """Apply one phase of a motion: one ``next()`` per slice of physics (none on W_model).
+
+        Returns None when the phase ran to its end, else the Outcome that stopped it (the monitor's reading).
+        """
         ...
 
     def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:

@@ -91,8 +91,8 @@ class RemoveNut(Behaviour):
         candidate = next(c for c in sets.load_set(objects[0], self.name, nut).candidates if c.id == member.candidate)
         return (
             SeatAndFollow(arm, objects[0], nut, candidate, (member.q_contact, *member.q_via)),
-            phases.HandAction(arm, "trigger", model.TRIGGER_RETRACTED, 0.2),
-            phases.ArmMotion.between(arm, member.q_via[-1], member.q_after),
+            phases.HandAction(arm, "trigger", model.TRIGGER_RETRACTED, 0.2, phases.Watch((objects[0],))),
+            phases.ArmMotion.between(arm, member.q_via[-1], member.q_after, keeps=(objects[0],)),
         )
 
     def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
@@ -123,6 +123,11 @@ class SeatAndFollow:
     candidate: Candidate
     planned: tuple[NDArray[np.float64], ...]  # the arm at the seat and at each follow pose along the bolt axis
 
+    @property
+    def watch(self) -> phases.Watch:
+        """The driver must stay in the hand while it seats and turns the nut."""
+        return phases.Watch((self.tool,))
+
     def simulate(self, world: ModelWorld) -> None:
         world.set_arm(self.arm, self.planned[-1])
 
@@ -134,7 +139,7 @@ class SeatAndFollow:
         length = thread_length(sim.scene, self.nut)
         marks = np.array([length * k / FOLLOW_POINTS for k in range(FOLLOW_POINTS)] + [length + RUN_OUT])
         qs = self._targets(world, np.array(self.planned))
-        yield from phases.ArmMotion.between(self.arm, world.joint_values(self.arm), qs[0]).execute(world)
+        yield from phases.ArmMotion.between(self.arm, world.joint_values(self.arm), qs[0], keeps=(self.tool,)).execute(world)
         start = thread.rise(sim.data)
         sim.data.ctrl[info.hand_ctrl("trigger")] = model.TRIGGER_EXTENDED
         t_end, k = sim.time + TRIGGER_DEADLINE, 0
@@ -142,6 +147,7 @@ class SeatAndFollow:
             back = thread.rise(sim.data) - start + max(0.0, drive.alignment(sim.data)[2] - PRESS)
             sim.data.ctrl[info.ctrl_adr] = [np.interp(back, marks, qs[:, j]) for j in range(qs.shape[1])]
             sim.step(10)
+            world.check()  # the monitor: the driver still in the hand, MuJoCo stable
             k += 1
             if k % 5 == 0:
                 world.estimator.observe()
