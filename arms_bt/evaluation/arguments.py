@@ -24,5 +24,9 @@ def add_parser(sub: Any) -> None:
     e.add_argument("--workers", type=int, help="worker processes (default: the machine's cores; with ray: the cluster's CPUs)")
     e.add_argument("--backend", choices=("local", "ray"), default="local", help="local processes (default) or Ray")
     e.add_argument("--ray-address", metavar="ADDRESS", help="a running Ray cluster (auto, or ray://HOST:10001); default: a local Ray")
+    e.add_argument("--perturb", action="append", default=[], metavar="KIND:ARGS@WHEN",
+                   help="a perturbation of every job, as for `arms-bt run --perturb` (repeatable)")
+    e.add_argument("--monitor", choices=("on", "off"), default="on", help="as for `arms-bt run` (default on)")
+    e.add_argument("--recovery", choices=("on", "off"), default="on", help="as for `arms-bt run` (default on)")
     e.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT, metavar="SECONDS",
                    help=f"wall-clock guard per job; past it the job is an error and its worker is replaced (default {DEFAULT_TIMEOUT:g})")

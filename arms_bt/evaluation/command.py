@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 from arms_bt.errors import InputError
 from arms_bt.evaluation.arguments import DEFAULT_TIMEOUT
-from arms_bt.evaluation.jobs import Job, make_jobs, parse_noises, parse_seeds
+from arms_bt.evaluation.jobs import Job, conditions, make_jobs, parse_noises, parse_seeds
 from arms_bt.evaluation.pool import Hook, LocalPool
 from arms_bt.evaluation.progress import Progress
 from arms_bt.evaluation.store import ResultStore
@@ -112,7 +112,15 @@ def write_outputs(store: ResultStore, outcome: Outcome, out: Path, total: int) -
 
 def run(args: argparse.Namespace) -> int:
     """The CLI's eval: exit 0 when every job ran, 130 when interrupted (InputError goes to the caller)."""
-    jobs = make_jobs(list(args.files), args.task, parse_seeds(args.seeds), parse_noises(args.noise))
+    from arms_bt.execution.perturb import Perturbation
+
+    for spec in args.perturb:
+        try:
+            Perturbation.parse(spec)
+        except ValueError as exc:
+            raise InputError(f"--perturb {exc}") from None
+    jobs = make_jobs(list(args.files), args.task, parse_seeds(args.seeds), parse_noises(args.noise),
+                     conditions(args.perturb, args.monitor == "on", args.recovery == "on"))
     if args.ray_address is not None and args.backend != "ray":
         raise InputError("--ray-address needs --backend ray")
     outcome = evaluate(jobs, args.out, workers=args.workers, backend=args.backend, ray_address=args.ray_address,

@@ -1,8 +1,9 @@
 """The jobs of an evaluation and the key that says whether one is already done.
 
-A job is one ``arms-bt run`` session: a task of a file, a seed, a noise and a
-perturbation (always ``None`` until perturbations exist; the field is part of
-the row and of the key so that adding them later keeps old results apart).
+A job is one ``arms-bt run`` session: a task of a file, a seed, a noise and
+its execution conditions (``perturbation``: the ``--perturb`` specs and
+``monitor=off`` / ``recovery=off``, joined by " ; "; ``None`` for a plain run),
+which are part of the row and of the key.
 """
 
 from __future__ import annotations
@@ -33,6 +34,22 @@ class Job:
         """Content hash of the file, task, seed, noise, perturbation and arms-bt's version."""
         text = json.dumps([self.file_hash, self.task, self.seed, self.noise, self.perturbation, __version__])
         return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+SEPARATOR = " ; "
+
+
+def conditions(perturb: list[str], monitor: bool = True, recovery: bool = True) -> str | None:
+    """The ``perturbation`` field of a job run under these conditions (None for a plain run)."""
+    parts = [*perturb, *(["monitor=off"] if not monitor else []), *(["recovery=off"] if not recovery else [])]
+    return SEPARATOR.join(parts) or None
+
+
+def parse_conditions(text: str | None) -> tuple[list[str], bool, bool]:
+    """(perturbation specs, monitor, recovery) back from a job's ``perturbation`` field."""
+    parts = text.split(SEPARATOR) if text else []
+    return ([p for p in parts if p not in ("monitor=off", "recovery=off")], "monitor=off" not in parts,
+            "recovery=off" not in parts)
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -72,7 +89,8 @@ def file_hash(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def make_jobs(files: list[Path], task: str | None, seeds: list[int], noises: list[float]) -> list[Job]:
+def make_jobs(files: list[Path], task: str | None, seeds: list[int], noises: list[float],
+              perturbation: str | None = None) -> list[Job]:
     """Every (file, task, noise, seed): with no ``task``, each task of each file; InputError for a bad file."""
     from arms_bt.dsl.checker import check_file
     from arms_bt.session import load_task
@@ -92,5 +110,5 @@ def make_jobs(files: list[Path], task: str | None, seeds: list[int], noises: lis
             names = [t.name.text for t in result.program.tasks]
         for name in names:
             for noise in noises:
-                jobs.extend(Job(str(path.resolve()), str(path), digest, name, seed, noise) for seed in seeds)
+                jobs.extend(Job(str(path.resolve()), str(path), digest, name, seed, noise, perturbation) for seed in seeds)
     return list({j.key: j for j in jobs}.values())

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 from arms_bt import __version__
 from arms_bt.errors import ArmsBtError, TaskFailed
-from arms_bt.evaluation.jobs import Job, file_hash
+from arms_bt.evaluation.jobs import Job, file_hash, parse_conditions
 
 if TYPE_CHECKING:
     from arms_bt.scene.model import SceneModel
@@ -26,7 +26,7 @@ if TYPE_CHECKING:
 VOLATILE_FIELDS = ("verify_time", "execute_time", "job_time", "worker")
 STATUSES = ("success", "failure", "error")
 ROW_FIELDS = ("key", "file", "file_hash", "task", "seed", "noise", "perturbation", "version", "status", "routes",
-              "behaviours", "failure_node", "failure_reason", "failure_counts", "replans", "ik_solves", "validity_checks",
+              "behaviours", "failure_node", "failure_reason", "failure_counts", "replans", "recoveries", "ik_solves", "validity_checks",
               "simulated_time", "final_check", "error", "verify_time", "execute_time", "job_time", "worker")
 
 
@@ -51,7 +51,8 @@ def report_fields(report: dict[str, Any]) -> dict[str, Any]:
         "failure_node": failure.get("node"),
         "failure_reason": failure.get("reason"),
         "failure_counts": dict(failure.get("counts") or {}),
-        "replans": sum(1 for e in report.get("events", []) if str(e.get("message", "")).startswith("re-planning")),
+        "replans": len(report.get("replans", [])),
+        "recoveries": len(report.get("recoveries", [])),
         "simulated_time": report.get("simulated_time", 0.0),
         "final_check": list(report.get("final_check", [])),
         "verify_time": report.get("timings", {}).get("verify"),
@@ -68,7 +69,7 @@ def error_row(job: Job, message: str, job_time: float | None = None) -> dict[str
     """The row of a job that did not come to a result: an exception, a crashed or hung worker."""
     return _ordered(job_fields(job) | {
         "status": "error", "routes": {}, "behaviours": [], "failure_node": None, "failure_reason": message,
-        "failure_counts": {}, "replans": 0, "simulated_time": 0.0, "final_check": [], "ik_solves": 0,
+        "failure_counts": {}, "replans": 0, "recoveries": 0, "simulated_time": 0.0, "final_check": [], "ik_solves": 0,
         "validity_checks": 0, "error": message, "verify_time": None, "execute_time": None, "job_time": job_time,
         "worker": os.getpid(),
     })
@@ -135,7 +136,12 @@ def run_job(job: Job, scenes: dict[Path, SceneModel] | None = None) -> dict[str,
         return error_row(job, f"{job.file}: cannot read the task file on this worker: {exc.strerror}")
     counters = _Counters.active = _Counters()
     try:
-        session = Session(Request(path, job.task, job.seed, job.noise), "run", scenes=scenes)
+        from arms_bt.execution.perturb import Perturbation
+
+        specs, monitor, recovery = parse_conditions(job.perturbation)
+        request = Request(path, job.task, job.seed, job.noise, perturb=tuple(Perturbation.parse(p) for p in specs),
+                          monitor=monitor, recovery=recovery)
+        session = Session(request, "run", scenes=scenes)
         try:
             session.run()
         except TaskFailed:

@@ -36,9 +36,10 @@ _LATCHING = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
 class MotionStopped(ArmsBtError):
     """A motion was stopped (by the monitor) or never started (refused by the safety check) at simulated time ``time``."""
 
-    def __init__(self, rejection: Rejection, time: float) -> None:
+    def __init__(self, rejection: Rejection, time: float, moving: bool = True) -> None:
         super().__init__(f"{rejection} at t={time:.3f} s")
         self.rejection, self.time = rejection, time
+        self.moving = moving  # False: refused before its first sample was sent (nothing to hold)
 
 
 class Monitor:

@@ -107,7 +107,7 @@ class Executor:
             why = self.reentered.pop(beh.node_id)
         elif beh.node_id in self.attempted:
             lost = self._lost(step, w_est)
-            if lost and self.recovery:  # no retry of this beh can bring it back: the linked group re-enters earlier
+            if lost:  # no retry of this beh can bring it back (the linked group may re-enter earlier): the failure stands
                 return Outcome.failed(Reason.LOST_GRASP, f"not retried: {lost[0][1]} is no longer in the {lost[0][0]} hand",
                                       lost[0][1])
             why = "retry after a failure"
@@ -277,6 +277,12 @@ def _linked_member(beh: BehSeq) -> tuple[LinkedSeq | None, int]:
     if isinstance(parent, LinkedSeq):
         return parent, parent.children.index(node)
     return None, 0
+
+
+def interrupt(root: py_trees.behaviour.Behaviour, executor: Executor) -> None:
+    """Stop the tree where it is: every running node is terminated exactly once (its motion let go), the arms hold."""
+    root.stop(Status.INVALID)
+    executor.hold()
 
 
 def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_ticks: int = 100_000) -> Status:

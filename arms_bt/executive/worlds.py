@@ -114,7 +114,8 @@ class PhysicalWorld:
                 self.estimator.observe()  # the hands are watched while they move
                 yield
         except MotionStopped as stop:
-            self.sim.hold()
+            if stop.moving:
+                self.sim.hold()
             r = stop.rejection
             return Outcome.failed(r.reason, f"{r} at t={stop.time:.3f} s", r.detail, time=round(stop.time, 4))
         return None
@@ -133,7 +134,7 @@ class PhysicalWorld:
             first_invalid = self.ctx.checker(self.last_estimate, arm, margin=0.0).first_invalid
         rejection = check_trajectory(traj, Limits(info.lower, info.upper), self.joint_values(arm), first_invalid)
         if rejection is not None:
-            raise MotionStopped(rejection, self.sim.time)
+            raise MotionStopped(rejection, self.sim.time, moving=False)
 
     def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
         return behaviour.success(self.sim, member.arm, objects)

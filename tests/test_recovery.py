@@ -1,0 +1,110 @@
+"""Execution that survives the world: the monitor, recovery as the language says, and perturbations."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from arms_bt.errors import InputError, TaskFailed
+from arms_bt.execution.perturb import Perturbation
+from arms_bt.reasons import Reason
+from arms_bt.session import Request, Session
+
+ROOT = Path(__file__).resolve().parents[1]
+PICK_PLACE = ROOT / "tasks" / "pick_place.task"
+SCENES: dict = {}  # each scene loaded once for this module
+CARRY = "place(block, tray)/MOVE ARM USING PLAN"
+DROP = f"open:all@before={CARRY}+0.5"  # half a second into the carry towards the tray
+
+
+def _run(path: Path, seed: int, *perturb: str, noise: float = 0.003, **options: bool) -> Session:
+    request = Request(path, None, seed, noise, perturb=tuple(Perturbation.parse(p) for p in perturb), **options)
+    session = Session(request, "run", scenes=SCENES)
+    try:
+        session.run()
+    except TaskFailed:
+        pass
+    return session
+
+
+def _events(session: Session, text: str) -> list[dict]:
+    return [e for e in session.report.events if text in e["message"]]
+
+
+def test_a_drop_mid_carry_is_noticed_at_once_and_the_block_grasped_again_from_the_table():
+    session = _run(PICK_PLACE, 0, DROP)
+    r = session.report
+    (applied,) = r.perturbations
+    lost = _events(session, "lost grasp of block at t=")[0]
+    assert lost["node"].endswith("place(block, tray)") and lost["message"].startswith("lost grasp")
+    # the fingers open over a few steps; the monitor reads Gr every 10 ms servo period
+    assert 0.0 < lost["time"] - applied["time"] <= 0.05
+    (recovery,) = r.recoveries
+    assert recovery["at"].endswith("power_grasp(block)") and recovery["why"].startswith("lost grasp of block")
+    assert r.status == "success"
+    (check,) = r.final_check
+    assert check["ok"] and check["surface"] == "tray"
+
+
+def test_with_recovery_off_the_same_drop_fails_the_run_with_its_reason():
+    session = _run(PICK_PLACE, 0, DROP, recovery=False)
+    r = session.report
+    assert r.status == "failure" and not r.recoveries
+    assert r.failure["reason"] == Reason.LOST_GRASP.value
+    assert r.failure["message"].startswith("lost grasp of block at t=")
+
+
+def test_with_the_monitor_off_the_drop_is_found_only_when_the_place_ends():
+    session = _run(PICK_PLACE, 0, DROP, monitor=False, recovery=False)
+    r = session.report
+    assert not _events(session, "lost grasp")
+    assert r.status == "failure" and r.failure["node"].endswith("place(block, tray)")
+
+
+def test_a_block_moved_after_verification_is_replanned_from_where_it_is():
+    session = _run(PICK_PLACE, 0, "move:block:0.03,0,0@start", "rotate:block:30@start")
+    r = session.report
+    assert r.status == "success"
+    first = r.replans[0]
+    assert first["node"].endswith("power_grasp(block)") and first["outcome"] == "planned"
+    assert first["drift_mm"] > 20 and "drifted" in first["why"] and first["seconds"] > 0
+
+
+def test_retry_two_succeeds_after_the_block_is_pushed_during_the_first_approach(tmp_path):
+    task = tmp_path / "retry.task"
+    task.write_text('scene "tabletop"\n\ntask pick_place {\n    estimate\n    linked {\n'
+                    '        beh power_grasp(block) with retry=2\n        beh place(block, tray)\n    }\n}\n')
+    session = _run(task, 0, "move:block:0.06,0.0,0@before=power_grasp(block)/MOVE FOR BEHAVIOR+0.3")
+    r = session.report
+    failed = [e for e in r.events if e["node"].endswith("power_grasp(block)/MOVE FOR BEHAVIOR") and "FAILURE" in e["message"]]
+    assert len(failed) == 1  # the first attempt closed on nothing
+    assert _events(session, "retry after a failure")
+    assert r.status == "success" and r.final_check[0]["ok"]
+
+
+def test_a_perturbation_naming_no_node_or_object_is_refused_before_any_work():
+    with pytest.raises(InputError, match="no node"):
+        _run(PICK_PLACE, 0, "open:right@before=no_such_node")
+    with pytest.raises(InputError, match="not 'blok'"):
+        _run(PICK_PLACE, 0, "move:blok:0,0,0.1@start")
+
+
+@pytest.mark.parametrize("text, message", [
+    ("open:right", "expected KIND:ARGS@WHEN"),
+    ("shake:right@start", "unknown kind"),
+    ("move:block:0.1@start", "three numbers"),
+    ("rotate:block:nan@start", "not a finite number"),
+    ("open:right@soon", "WHEN is start"),
+    ("friction:block:-1@t=1", "0 or more"),
+])
+def test_bad_perturbations_are_one_line_errors(text, message):
+    with pytest.raises(ValueError, match=message):
+        Perturbation.parse(text)
+
+
+def test_perturbation_points_parse():
+    p = Perturbation.parse("open:right@before=place(block, tray)/MOVE ARM USING PLAN+0.3")
+    assert (p.point, p.node, p.delay) == ("before", "place(block, tray)/MOVE ARM USING PLAN", 0.3)
+    assert Perturbation.parse("move:block:0.03,0,0@start+1").delay == 1.0
+    assert Perturbation.parse("friction:right:0.1@t=2.5").point == "t"
