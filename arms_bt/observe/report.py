@@ -41,6 +41,9 @@ class Report:
                 "candidate": s.member.candidate, "planning_time": round(s.planning_time, 4), "work": s.work,
                 "path_waypoints": len(s.waypoints), "path_duration": round(s.path.duration, 3),
                 "predicted": predicted_facts(s.after),
+                # every candidate this node looked at during the search, in order, and what became of it: a
+                # linked member that planned but was backtracked over shows "planned" before the one chosen
+                "tried": [[t.candidate, str(t.outcome)] for t in plan.tried.get(s.node, [])],
             }
             for s in plan.steps.values()
         ]
