@@ -94,6 +94,37 @@ def test_the_first_grasp_leaves_the_wrist_near_its_limits():
     assert 0.0 < j6 - arm.lower[5] < 0.1, j6  # j6 -1.52 against its limit -1.6
 
 
+def test_from_the_first_grasp_every_roll_that_seats_needs_j7_past_its_limits(tmp_path):
+    """The same hold on the driver, remove_nut's set in the construction with j7 left free (-3..3, j6 still cut)."""
+    from arms_bt.execution.estimator import Estimator
+    from arms_bt.execution.sim import Simulation
+    from arms_bt.executive.atomic import generate_manipulation_set, move_for_behavior, run_to_end
+    from arms_bt.executive.budget import Budget
+    from arms_bt.executive.context import PlanningContext
+    from arms_bt.executive.worlds import ModelWorld
+    from arms_bt.manipulation.behaviours import implementation
+    from arms_bt.scene.model import SceneModel
+
+    grasp = implementation("tool_use_grasp")
+    cut = SceneModel(SCENE)
+    world = Estimator(Simulation(cut, SEED), 0.0, SEED).estimate()
+    first = generate_manipulation_set(PlanningContext(cut, SEED), world, grasp, ("impact",), "right", Budget.for_timeout(2.0)).members[0]
+    assert first.candidate == "handle_back"
+    lower, upper = cut.arms["right"].lower[6], cut.arms["right"].upper[6]
+    for path, text in _generator().files(tmp_path, {"j6": (-1.6, 0.0), "j7": (-3.0, 3.0)}).items():
+        path.write_text(text)
+    ctx = PlanningContext(SceneModel(tmp_path / "impact_nut_wrist.xml"), SEED)
+    assert (ctx.scene.arms["right"].lower[6], ctx.scene.arms["right"].upper[6]) == (-3.0, 3.0)
+    held = ModelWorld(ctx, world)
+    run_to_end(move_for_behavior(held, grasp, first, ("impact",)))  # the driver held as handle_back holds it
+    rolls = generate_manipulation_set(ctx, held.world, implementation("remove_nut"), ("impact", "nut"), "right",
+                                      Budget.for_timeout(2.0))
+    assert len(rolls.members) >= 3  # with j7 free the socket seats from this hold (rolls 330, 180, 300, ... in this scene)
+    for m in rolls.members:
+        j7 = [float(q[6]) for q in (m.q_pre, m.q_contact, *m.q_via, m.q_after)]
+        assert min(j7) < lower or max(j7) > upper, (m.candidate, j7)  # every one crosses -1.0 or 1.5
+
+
 def test_with_the_shipped_wrist_the_same_first_grasp_reaches_the_nut(tmp_path):
     """The control: the same construction with models/robot/wam_arm.xml's wrist ranges; the cut wrist is the cause."""
     gen = _generator()
@@ -103,7 +134,9 @@ def test_with_the_shipped_wrist_the_same_first_grasp_reaches_the_nut(tmp_path):
     task = tmp_path / "seq.task"
     task.write_text(SEQ.read_text().replace('"scenes/impact_nut_wrist.xml"', '"impact_nut_wrist.xml"'))
     rc, r = _verify(task, tmp_path)
-    assert rc == 0 and [b["candidate"] for b in r["behaviours"]][0] == "handle_back"
+    assert rc == 0 and r["status"] == "success"
+    assert [(b["behaviour"], b["candidate"][:4]) for b in r["behaviours"]] == [("tool_use_grasp", "hand"), ("remove_nut", "roll")]
+    assert r["behaviours"][0]["candidate"] == "handle_back" and r["behaviours"][0]["tried"][0] == ["handle_back", "planned"]
 
 
 def test_linked_removes_the_nut_in_physics():
