@@ -89,9 +89,9 @@ def test_the_first_grasp_leaves_the_wrist_near_its_limits():
                                        ("impact",), "right", Budget.for_timeout(2.0))
     first = grasps.members[0]
     assert first.candidate == "handle_back" and [m.candidate for m in grasps.members] == ["handle_back", "handle_back_turned"]
-    j6, j7 = first.q_after[5], first.q_after[6]  # the arm lifted with the driver: where remove_nut starts from
-    assert 0.0 < j7 - arm.lower[6] < 0.25, j7  # j7 -0.80 against its limit -1.0
-    assert 0.0 < j6 - arm.lower[5] < 0.1, j6  # j6 -1.52 against its limit -1.6
+    for q, j7_margin in ((first.q_contact, 0.2), (first.q_after, 0.3)):  # the hand closing on the handle; lifted
+        assert 0.0 < q[6] - arm.lower[6] < j7_margin, q  # j7 -0.85, lifted -0.71, against its limit -1.0
+        assert 0.0 < q[5] - arm.lower[5] < 0.1, q  # j6 -1.54, lifted -1.52, against its limit -1.6
 
 
 def test_from_the_first_grasp_every_roll_that_seats_needs_j7_past_its_limits(tmp_path):

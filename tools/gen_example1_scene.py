@@ -33,7 +33,7 @@ SCENE = ROOT / "models" / "scenes" / "impact_nut.xml"
 OUT = ROOT / "tests" / "data" / "scenes"
 
 RANGES = {"j6": (-1.6, 0.0), "j7": (-1.0, 1.5)}  # [rad] the right wrist in this scene (shipped: j6 -1.6..1.6, j7 -3..3)
-DRIVER = (0.48, -0.36, 0.45)  # x, y [m], yaw [rad] of the upright driver (inside impact_nut's seed range), for every seed
+DRIVER = (0.48, -0.38, 0.45)  # x, y [m], yaw [rad] of the upright driver (inside impact_nut's seed range), for every seed
 
 
 def wam_arm_wrist(ranges: dict[str, tuple[float, float]]) -> str:
