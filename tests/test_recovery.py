@@ -108,3 +108,17 @@ def test_perturbation_points_parse():
     assert (p.point, p.node, p.delay) == ("before", "place(block, tray)/MOVE ARM USING PLAN", 0.3)
     assert Perturbation.parse("move:block:0.03,0,0@start+1").delay == 1.0
     assert Perturbation.parse("friction:right:0.1@t=2.5").point == "t"
+
+
+def test_a_driver_slipping_in_the_hand_during_remove_nut_is_detected_and_explained():
+    slip = "friction:impact:0.05@before=remove_nut(impact, nut) arm right/MOVE FOR BEHAVIOR+0.5"
+    session = _run(ROOT / "tasks" / "remove_nut.task", 3, slip)
+    r = session.report
+    lost = _events(session, "lost grasp of impact at t=")[0]
+    assert lost["node"].endswith("route direct/linked/remove_nut(impact, nut) arm right")
+    assert 0.0 < lost["time"] - r.perturbations[0]["time"] < 0.5
+    (recovery,) = r.recoveries  # the grasp that established "impact in the right hand" is tried again from W_est
+    assert recovery["at"].endswith("route direct/linked/tool_use_grasp(impact) arm right")
+    # a driver this slippery cannot be held by any route: the run fails, saying so, after trying the re-grasp route
+    assert r.status == "failure" and r.failure["reason"] == Reason.LOST_GRASP.value
+    assert r.failure["node"].startswith("remove_nut/choose/route regrasp/")

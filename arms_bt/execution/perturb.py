@@ -13,8 +13,9 @@ A perturbation is written ``KIND:ARGS@WHEN`` (``arms-bt run --perturb``, repeata
 and WHEN is ``start`` (when execution starts, after verification), ``t=S`` (at
 simulated time S), ``before=NODE`` (when NODE starts) or ``after=NODE`` (when
 it ends), each optionally followed by ``+S`` seconds of delay. NODE is a node
-id as the report shows it, or a unique tail of one after a ``/``, say
-``place(block, tray)/MOVE ARM USING PLAN``. The same through Python:
+id as the report shows it, or a tail of one after a ``/``, say
+``place(block, tray)/MOVE ARM USING PLAN`` (a tail that several nodes share,
+one per route say, fires at the first of them to start or end). The same through Python:
 ``Perturbation.parse("open:right@before=place(block, tray)/MOVE ARM USING PLAN+0.3")``.
 
 A perturbation acts on MuJoCo only: the executive learns of it through the
@@ -47,7 +48,7 @@ class Perturbation:
     target: str  # an arm (open, friction) or an object (move, rotate, friction)
     values: tuple[float, ...]  # move: (dx, dy, dz) [m]; rotate: (degrees,); friction: (scale,); open: ()
     point: str  # one of POINTS
-    node: str = ""  # before/after: the node id (or a unique tail of one)
+    node: str = ""  # before/after: the node id (or a tail of node ids)
     delay: float = 0.0  # [s] after the point; for ``t``, the time itself
     text: str = ""  # as written
 
@@ -120,10 +121,11 @@ class Perturber:
         self.due: list[tuple[float, Perturbation]] = []  # (simulated time, perturbation) scheduled
         self.applied: list[dict[str, object]] = []
         ids = list(node_ids)
+        self.nodes: dict[Perturbation, frozenset[str]] = {}  # the node ids each before/after perturbation names
         for p in perturbations:
             self._validate(p)
-            node = _resolve(p, ids) if p.node else ""
-            p = Perturbation(p.kind, p.target, p.values, p.point, node, p.delay, p.text)
+            if p.node:
+                self.nodes[p] = _resolve(p, ids)
             if p.point == "t":
                 self.due.append((p.delay, p))
             else:
@@ -146,7 +148,7 @@ class Perturber:
         self._point(event, node)
 
     def _point(self, point: str, node: str) -> None:
-        for p in [p for p in self.pending if p.point == point and p.node == node]:
+        for p in [p for p in self.pending if p.point == point and (not p.node or node in self.nodes[p])]:
             self.pending.remove(p)
             if p.delay <= 0:
                 self._apply(p)
@@ -192,13 +194,9 @@ class Perturber:
         self.applied.append({"perturbation": p.text, "time": round(sim.time, 4), "what": p.describe()})
 
 
-def _resolve(p: Perturbation, ids: list[str]) -> str:
-    """The node id that ``p.node`` names: itself, or the one id that ends in "/" + it."""
-    if p.node in ids:
-        return p.node
-    matches = [i for i in ids if i.endswith("/" + p.node)]
-    if len(matches) == 1:
-        return matches[0]
+def _resolve(p: Perturbation, ids: list[str]) -> frozenset[str]:
+    """The node ids that ``p.node`` names: itself, or every id that ends in "/" + it."""
+    matches = frozenset(i for i in ids if i == p.node or i.endswith("/" + p.node))
     if not matches:
         raise InputError(f"--perturb {p.text!r}: no node {p.node!r} in the task (node ids are as the report shows them)")
-    raise InputError(f"--perturb {p.text!r}: {p.node!r} names {len(matches)} nodes; give more of the id: " + "; ".join(matches[:5]))
+    return matches

@@ -134,7 +134,7 @@ def plan_arm_to_pose(ctx: PlanningContext, world: WorldState, member: Member, bu
         grasp = world.grasp_of(arm)
         held = (grasp.object, grasp.T_site_object) if grasp else None
         partner = collision_partner(ctx.scene, arm, ctx.qpos(world), start, held, PLANNING_MARGIN) or "something"
-        return ArmPlanResult(None, None, time.perf_counter() - t0, Rejection(Reason.IN_COLLISION, f"at the start: {partner}"))
+        return ArmPlanResult(None, None, time.perf_counter() - t0, Rejection(Reason.IN_COLLISION, f"{partner} at the start"))
     result = ctx.planner[arm].plan(checker.valid, start, member.q_pre, max_checks=budget.left, timeout=budget.wall_left)
     budget.spend(checks=result.checks, rrt_queries=1)
     if not result.solved:

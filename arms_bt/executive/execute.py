@@ -71,6 +71,7 @@ class Executor:
     to_clear: str | None = None  # the arm whose hand a failure left on or near an object
     failed_at: float = -1.0  # [s] simulated time of the last failure during execution
     cleared_at: float = -1.0  # [s] simulated time of the last recovery of a hand
+    replan_failed: bool = False  # the last failure was a re-plan from W_est that found nothing
 
     def __post_init__(self) -> None:
         self.steps = dict(self.plan.steps)
@@ -136,7 +137,7 @@ class Executor:
                   "before": step.member.candidate if step else None}
         self.replans.append(record)
         if solution is None:
-            self.failure = verifier.blame(0)
+            self.failure, self.replan_failed = verifier.blame(0), True
             self._fall_back(beh)
             record["outcome"] = self.failure.message if self.failure else "no plan"
             return Outcome.failed(Reason.REPLAN_FAILED, f"{Reason.REPLAN_FAILED.value}: {record['outcome']}")
@@ -176,10 +177,13 @@ class Executor:
         """After a member of ``linked`` failed: the member to re-enter at, if the failure lost a fact that one established.
 
         A fact is lost when W_model predicted, before the failed member, an object in a hand that W_est no
-        longer has there; the group is re-entered at the latest member up to the failed one that grasps that
-        object (re-planned from W_est, after the hand is cleared), at most MAX_REENTRIES times per group.
+        longer has there; the group is re-entered at the latest member up to the failed one whose predicted
+        effect put that object in that hand (re-planned from W_est, after the hand is cleared), at most
+        MAX_REENTRIES times per group, and not after a re-plan from W_est found nothing.
         """
         if not self.recovery or self.failure is None or self.reentries.get(linked.node_id, 0) >= MAX_REENTRIES:
+            return None
+        if self.replan_failed:  # the world as it is has no plan for the group: the enclosing choose falls back
             return None
         members = [unwrap(c) for c in linked.children]
         ids = [node_path(m) for m in members]
@@ -190,13 +194,12 @@ class Executor:
         lost = self._lost(self.steps[failed], self.world.estimate())
         if not lost:
             return None
-        from arms_bt.manipulation.behaviours import implementation
-
         for j in range(i, -1, -1):
             step = self.steps.get(ids[j])
             if step is None:
                 continue
-            if implementation(step.behaviour).closes_hand and any(obj == step.objects[0] for _, obj in lost):
+            established = {(g.arm, g.object) for g in step.after.grasps} - {(g.arm, g.object) for g in step.before.grasps}
+            if established & set(lost):
                 self.reentries[linked.node_id] = self.reentries.get(linked.node_id, 0) + 1
                 why = f"re-entering at {members[j].name}: {self.failure.message}"
                 self.log(linked.node_id, why)
@@ -224,7 +227,7 @@ class Executor:
     def motion_failed(self, beh: BehSeq, outcome: Outcome) -> None:
         """MOVE ARM USING PLAN was stopped by the monitor or refused by the safety check."""
         reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
-        self.failure = Failure(beh.node_id, reason, outcome.message)
+        self.failure, self.replan_failed = Failure(beh.node_id, reason, outcome.message), False
         self.to_clear, self.failed_at = self.steps[beh.node_id].arm, self.world.sim.time
         self._fall_back(beh)
         self.log(beh.node_id, outcome.message)
@@ -235,7 +238,7 @@ class Executor:
         self.outcomes[beh.node_id] = outcome
         if not outcome.ok:
             reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
-            self.failure = Failure(beh.node_id, reason, outcome.message)
+            self.failure, self.replan_failed = Failure(beh.node_id, reason, outcome.message), False
             self.to_clear, self.failed_at = self.steps[beh.node_id].arm, self.world.sim.time
             self._fall_back(beh)
         self.log(beh.node_id, outcome.message)
