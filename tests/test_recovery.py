@@ -122,3 +122,9 @@ def test_a_driver_slipping_in_the_hand_during_remove_nut_is_detected_and_explain
     # a driver this slippery cannot be held by any route: the run fails, saying so, after trying the re-grasp route
     assert r.status == "failure" and r.failure["reason"] == Reason.LOST_GRASP.value
     assert r.failure["node"].startswith("remove_nut/choose/route regrasp/")
+
+
+def test_ten_millimetres_of_noise_near_the_tray_still_picks_and_places():
+    """Seed 4 puts the block by the tray: one 10 mm look put it into the tray's wall; four looks of it at rest do not."""
+    session = _run(PICK_PLACE, 4, noise=0.01)
+    assert session.report.status == "success" and session.report.final_check[0]["ok"]

@@ -8,7 +8,9 @@ equality holds its root body, like a nut still on its thread); joint
 values are read exactly (encoders); the grasp state Gr comes from contacts: a
 hand holds an object when both of its finger pads touch it. An object at rest
 on a surface is estimated with the tilt its support gives it (the noise turns
-it about the vertical only), so that position noise does not become tilt. A held object's
+it about the vertical only), so that position noise does not become tilt, and
+from RESTING_LOOKS looks averaged (a still object is seen in several frames:
+``noise`` is the sigma of one look, so its estimate's sigma is half of it). A held object's
 pose is its hand's pose composed with its in-hand offset, the mean of every
 observation since the grasp closed (``observe`` runs after every slice of a
 motion, ``estimate`` once more).
@@ -28,6 +30,7 @@ SLIP_DISTANCE = 0.002  # [m] an in-hand sample this far from the mean (beyond no
 SLIP_ANGLE = 0.03  # [rad]
 RESTING_SPEED = 0.01  # [m/s] an object slower than this, touching a surface, rests on it
 IN_HAND_GAIN = 0.1  # weight of a new in-hand sample once the filter has ten
+RESTING_LOOKS = 4  # looks averaged for an object at rest on a support (a still scene is seen over several frames)
 
 
 class Estimator:
@@ -50,12 +53,14 @@ class Estimator:
         return any(self.sim.data.eq_active[e] for e in self._welds[name])
 
     def _noisy(self, T: np.ndarray, resting: bool = False) -> np.ndarray:
-        """T with estimation noise; an object resting on a support keeps the support's tilt (noise about z only)."""
+        """T as estimated: one noisy look, or for an object resting on a support the mean of RESTING_LOOKS looks,
+        with the support's tilt (noise about z only)."""
         if self.noise <= 0:
             return T
         out = T.copy()
-        out[:3, 3] += self.rng.normal(0.0, self.noise, 3)
-        rotvec = self.rng.normal(0.0, ORIENTATION_NOISE_PER_METRE * self.noise, 3)
+        looks = RESTING_LOOKS if resting else 1
+        out[:3, 3] += self.rng.normal(0.0, self.noise, (looks, 3)).mean(axis=0)
+        rotvec = self.rng.normal(0.0, ORIENTATION_NOISE_PER_METRE * self.noise, (looks, 3)).mean(axis=0)
         if resting:
             rotvec[:2] = 0.0
         angle = float(np.linalg.norm(rotvec))
