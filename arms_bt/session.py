@@ -155,6 +155,8 @@ class Session:
             self.report.events = [e.__dict__ for e in executor.events]
             self.report.routes = dict(plan.routes)
             self.report.replans = list(executor.replans)
+            self.report.measured = list(executor.measured)
+            self.report.outcomes = {node: {"ok": o.ok, "message": o.message} for node, o in executor.outcomes.items()}
             self.report.recoveries = list(executor.recoveries)
             self.report.perturbations = list(self.perturber.applied) if self.perturber else []
         sim.hold()

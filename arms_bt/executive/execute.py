@@ -65,6 +65,7 @@ class Executor:
     recovery: bool = True  # clear the hand before a retry, re-enter a linked group at the member whose fact was lost
     perturber: Perturber | None = None
     replans: list[dict[str, object]] = field(default_factory=list)  # every re-plan: why, when, how long, what changed
+    measured: list[dict[str, object]] = field(default_factory=list)  # per beh as it starts: W_est against W_model
     recoveries: list[dict[str, object]] = field(default_factory=list)  # every re-entry into a linked group
     reentries: dict[str, int] = field(default_factory=dict)  # linked group id -> re-entries so far
     reentered: dict[str, str] = field(default_factory=dict)  # beh id -> why it is re-planned on re-entry
@@ -112,12 +113,16 @@ class Executor:
                 return Outcome.failed(Reason.LOST_GRASP, f"not retried: {lost[0][1]} is no longer in the {lost[0][0]} hand",
                                       lost[0][1])
             why = "retry after a failure"
-        else:
+        if step is not None:  # predicted against measured, for the report
             d = drift(step.before, w_est, beh.objects)
             off = float(np.max(np.abs(w_est.arms[step.arm] - step.before.arms[step.arm])))
-            if d.exceeds(beh.options.tolerance):
+            self.measured.append({"node": beh.node_id, "time": round(self.world.sim.time, 4),
+                                  "position_mm": round(1000 * d.position, 2),
+                                  "rotation_deg": round(float(np.degrees(d.orientation)), 2),
+                                  "arm_rad": round(off, 4), "grasps_differ": d.grasps_differ})
+            if why is None and d.exceeds(beh.options.tolerance):
                 why = f"W_est drifted {d.position * 1000:.1f} mm from W_model" if not d.grasps_differ else "grasp state differs"
-            elif off > START_BOUND:
+            elif why is None and off > START_BOUND:
                 why = f"the {step.arm} arm is {off:.3f} rad from where W_model has it"
         self.attempted.add(beh.node_id)
         if why is None:

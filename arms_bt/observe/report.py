@@ -33,6 +33,8 @@ class Report:
     final_check: list[dict[str, Any]] = field(default_factory=list)
     events: list[dict[str, Any]] = field(default_factory=list)
     simulated_time: float = 0.0  # [s]
+    measured: list[dict[str, Any]] = field(default_factory=list)  # per beh as it starts: W_est against W_model (mm, deg, rad)
+    outcomes: dict[str, Any] = field(default_factory=dict)  # per beh that ran: its end-conditions read from physics
     replans: list[dict[str, Any]] = field(default_factory=list)  # during execution: node, why, time, seconds, drift, before/after
     recoveries: list[dict[str, Any]] = field(default_factory=list)  # re-entries into linked groups after a lost fact
     perturbations: list[dict[str, Any]] = field(default_factory=list)  # what --perturb changed, and when
