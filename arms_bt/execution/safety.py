@@ -26,6 +26,7 @@ __all__ = ["START_BOUND", "Limits", "check_trajectory"]
 START_BOUND = 0.01  # [rad] furthest a trajectory's start may be from the measured joint state
 SLACK = 1.05  # sampled velocities may exceed the timing's limit by this factor (sampling, not motion)
 ACCEL_SLACK = 1.5  # toppra bounds accelerations at its grid points only: sampled ones reach 1.2x between them
+LIMIT_SLACK = 0.005  # [rad] MuJoCo's joint limits are soft: a measured state pressed against one lies just past it
 COLLISION_STRIDE = 5  # check every 5th sample (10 ms at 2 ms samples: under 0.012 rad apart at the speed limit)
 
 
@@ -53,7 +54,7 @@ def check_trajectory(
         return refuse("a sample is not finite")
     if not (np.isfinite(dt) and dt > 0):
         return refuse(f"its times do not increase (step {dt!r} s)")
-    out = (q < limits.lower - 1e-6) | (q > limits.upper + 1e-6)
+    out = (q < limits.lower - LIMIT_SLACK) | (q > limits.upper + LIMIT_SLACK)
     if out.any():
         k, j = (int(v) for v in np.argwhere(out)[0])
         return refuse(f"joint {j + 1} at {q[k, j]:.3f} rad is outside [{limits.lower[j]:.3f}, {limits.upper[j]:.3f}]"

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Literal, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from arms_bt.planning.timing import Trajectory, time_path
+from arms_bt.planning.timing import Trajectory, reanchored, time_path
 
 if TYPE_CHECKING:
     from arms_bt.executive.worlds import ModelWorld, PhysicalWorld
@@ -29,6 +29,7 @@ __all__ = ["CONTROL_DT", "BEHAVIOUR_SPEED", "ArmMotion", "HandAction", "Phase", 
 CONTROL_DT = 0.002  # [s] trajectories are sampled at the physics step
 BEHAVIOUR_SPEED = 0.5  # [rad/s] joint speed limit of a behaviour's own (contact) motions
 BEHAVIOUR_ACCEL = 1.0  # [rad/s^2]
+ANCHOR_BOUND = 0.01  # [rad] a behaviour motion starting further than this from its first waypoint is timed again
 
 Actuator = Literal["grip", "trigger"]
 
@@ -95,9 +96,12 @@ class ArmMotion:
         """
         if self.timed is None:
             q_now = world.joint_values(self.arm)
-            if np.max(np.abs(q_now - self.waypoints[0])) > 1e-4:
+            off = float(np.max(np.abs(q_now - self.waypoints[0])))
+            if off > ANCHOR_BOUND:  # far (after a follow): timed again from where the arm is
                 moved = np.vstack([q_now, self.waypoints[1:]])
                 return world.track(self.arm, time_path(moved, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL))
+            if off > 1e-4:  # a settle's few milliradians: the timed motion, its start blended in
+                return world.track(self.arm, reanchored(self.trajectory, q_now))
         return world.track(self.arm, self.trajectory)
 
 

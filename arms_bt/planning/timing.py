@@ -114,3 +114,20 @@ def time_path(
     q = traj(t)
     q[0], q[-1] = dense[0], dense[-1]
     return Trajectory(traj.duration / (n - 1), q)
+
+
+ANCHOR_TIME = 0.5  # [s] over which a trajectory's start offset from the measured state is blended out
+
+
+def reanchored(traj: Trajectory, q_start: NDArray[np.float64], over: float = ANCHOR_TIME) -> Trajectory:
+    """The trajectory starting at q_start: the offset from its first sample fades out over ``over`` seconds.
+
+    The fade is a half cosine (no velocity step where it begins or ends): an offset d adds at most
+    d * pi / (2 * over) of speed and d * pi^2 / (2 * over^2) of acceleration, about 0.2 rad/s^2 for the
+    0.01 rad a settled arm may be off. The rest of the trajectory (and its timing) is the planned one.
+    """
+    offset = np.asarray(q_start, dtype=float) - traj.q[0]
+    span = min(over, traj.duration) if traj.duration > 0 else traj.dt
+    t = np.minimum(np.arange(len(traj.q)) * traj.dt / span, 1.0)
+    w = (0.5 * (1.0 + np.cos(np.pi * t)))[:, None]
+    return Trajectory(traj.dt, traj.q + w * offset)
