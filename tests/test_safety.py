@@ -84,3 +84,31 @@ def test_the_verified_trajectory_passes_the_same_check_and_moves_the_arm(verifie
     assert outcome.ok, outcome.message
     assert np.max(np.abs(world.joint_values(step.arm) - step.path.q[-1])) < 0.02
     assert np.max(np.abs(world.joint_values(step.arm) - q_start)) > 0.1
+
+
+def test_a_mujoco_warning_mid_motion_latches_a_stop_with_the_arm_held(verified):
+    import mujoco
+
+    session, step = verified
+    sim = session.sim
+    world = PhysicalWorld(sim, session.estimator, session.ctx)
+    world.estimate()
+    start = sim.steps
+
+    def instability(data):
+        if sim.steps - start >= 50:  # 0.1 s into the motion MuJoCo reports huge accelerations
+            data.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number += 1
+
+    sim.observers.append(instability)
+    try:
+        q0 = world.joint_values(step.arm)
+        outcome = run_to_end(move_arm_using_plan(world, step.arm, np.vstack([q0, step.path.q[-1]]),
+                                                 time_path(np.vstack([q0, step.path.q[-1]]), step.path.dt)))
+    finally:
+        sim.observers.pop()
+    assert not outcome.ok and outcome.rejection.reason is Reason.UNSTABLE and "BADQACC" in outcome.message
+    adr = sim.scene.arms[step.arm]
+    assert np.allclose(sim.data.ctrl[adr.ctrl_adr], sim.data.qpos[adr.qpos_adr])  # held where it stopped
+    assert sim.steps - start < 60  # stopped at the next servo update
+    again = world.monitor.check()  # latched: every later check says so too
+    assert again is not None and again.reason is Reason.UNSTABLE
