@@ -112,3 +112,28 @@ def test_a_mujoco_warning_mid_motion_latches_a_stop_with_the_arm_held(verified):
     assert sim.steps - start < 60  # stopped at the next servo update
     again = world.monitor.check()  # latched: every later check says so too
     assert again is not None and again.reason is Reason.UNSTABLE
+
+
+def test_the_monitor_names_an_unplanned_contact_and_allows_a_behaviours_own(verified):
+    from arms_bt.execution.monitor import Monitor
+    from arms_bt.manipulation.phases import Watch
+
+    session, step = verified
+    sim = session.sim
+    info = sim.scene.arms[step.arm]
+    saved = sim.data.qpos.copy()
+    try:
+        sim.data.qpos[info.qpos_adr] = _bad(session, step, "through the table").q[-1]  # through the block, into the table
+        sim.forward()
+        monitor = Monitor(sim)
+        monitor.begin(step.arm, Watch(contact_free=True))  # a transit may touch nothing
+        hit = monitor.check()
+        assert hit is not None and hit.reason is Reason.UNPLANNED_CONTACT and hit.detail.startswith("right/"), hit
+        monitor.begin(step.arm, Watch(touches=frozenset({"block"})))  # a grasp may touch its block, and fixtures
+        assert monitor.check() is None
+        monitor.begin(step.arm, Watch(touches=frozenset()))  # but not a movable object it does not name
+        hit = monitor.check()
+        assert hit is not None and "block" in hit.detail, hit
+    finally:
+        sim.data.qpos[:] = saved
+        sim.forward()

@@ -9,7 +9,9 @@ perturbation's own record, and gives the first violation as a
 
 - ``LOST_GRASP``: an object the phase keeps is no longer held by the hand;
 - ``UNPLANNED_CONTACT``: during a contact-free (planned) motion the arm, or
-  what it holds, touches something other than its own hand's object;
+  what it holds, touches something other than its own hand's object; during
+  a behaviour's own motion the arm touches the other arm or a movable object
+  that the behaviour does not name;
 - ``TRACKING``: a joint lags its commanded sample by more than TRACKING_BOUND;
 - ``UNSTABLE``: MuJoCo raised a warning (NaN or huge accelerations, contact
   or constraint buffers full), which latches until the run ends.
@@ -56,6 +58,7 @@ class Monitor:
             self._arm_of[list(info.geoms)] = i
         for i, obj in enumerate(scene.objects.values()):
             self._object_of[list(obj.geoms)] = i
+        self._movable = [i for i, obj in enumerate(scene.objects.values()) if obj.qpos_adr is not None]
         self._warnings = self._warning_counts()
         self.arm: str | None = None
         self.watch = Watch()
@@ -80,10 +83,9 @@ class Monitor:
         for obj in self.watch.keeps:
             if not sim.holds(arm, obj):
                 return Rejection(Reason.LOST_GRASP, obj)
-        if self.watch.contact_free:
-            hit = self._unplanned_contact()
-            if hit is not None:
-                return Rejection(Reason.UNPLANNED_CONTACT, hit)
+        hit = self._unplanned_contact()
+        if hit is not None:
+            return Rejection(Reason.UNPLANNED_CONTACT, hit)
         if q_cmd is not None:
             err = np.abs(sim.data.qpos[sim.scene.arms[arm].qpos_adr] - q_cmd)
             j = int(np.argmax(err))
@@ -92,18 +94,30 @@ class Monitor:
         return None
 
     def _unplanned_contact(self) -> str | None:
-        """'A with B' for the first contact of the arm, or of what its hand keeps, with anything else."""
+        """'A with B' for the first contact the phase does not allow.
+
+        A contact-free phase: the arm, or what its hand keeps, touching anything else. Any other phase:
+        the arm touching the other arm or a movable object outside the phase's ``touches``.
+        """
         d = self.sim.data
         n = d.ncon
         if not n:
             return None
         assert self.arm is not None
         me = self._arms.index(self.arm)
-        kept = [self._objects.index(o) for o in self.watch.keeps]
         pairs = d.contact.geom[:n]
         arm_of, object_of = self._arm_of[pairs], self._object_of[pairs]
-        mine = (arm_of == me) | np.isin(object_of, kept)  # the arm and what it holds
-        bad = mine[:, 0] ^ mine[:, 1]  # exactly one side is ours: the other is something else
+        if self.watch.contact_free:
+            kept = [self._objects.index(o) for o in self.watch.keeps]
+            mine = (arm_of == me) | np.isin(object_of, kept)  # the arm and what it holds
+            bad = mine[:, 0] ^ mine[:, 1]  # exactly one side is ours: the other is something else
+        else:
+            foreign = (arm_of >= 0) & (arm_of != me)
+            if self.watch.touches is not None:
+                allowed = [self._objects.index(o) for o in (*self.watch.keeps, *self.watch.touches)]
+                foreign |= np.isin(object_of, self._movable) & ~np.isin(object_of, allowed)
+            mine = arm_of == me
+            bad = (mine[:, 0] & foreign[:, 1]) | (mine[:, 1] & foreign[:, 0])
         k = int(np.argmax(bad)) if bad.any() else -1
         if k < 0:
             return None

@@ -155,17 +155,17 @@ class Executor:
     def _clear(self, node: str, arm: str) -> Generator[None, None, None]:
         """Before a new approach: open the hand, lift it clear, and let what it dropped come to rest."""
         from arms_bt.manipulation.behaviour import lift
-        from arms_bt.manipulation.phases import ArmMotion, HandAction
+        from arms_bt.manipulation.phases import ArmMotion, HandAction, Watch
         from arms_bt.scene.model import GRIP_OPEN
 
         sim, world = self.world.sim, self.world
         self.cleared_at = sim.time
         self.log(node, f"recovering: opening the {arm} hand and lifting it clear")
-        yield from world.perform(HandAction(arm, "grip", GRIP_OPEN, 0.4))
+        yield from world.perform(HandAction(arm, "grip", GRIP_OPEN, 0.4, Watch(touches=None)))
         q_now = world.joint_values(arm)
         up = world.resolve(arm, [lift(sim.site_pose(arm), CLEAR_LIFT)], q_now)
         if up is not None:
-            yield from world.perform(ArmMotion.between(arm, q_now, up[0]))
+            yield from world.perform(ArmMotion.between(arm, q_now, up[0], touches=None))
         t_end = sim.time + SETTLE_LIMIT
         movable = [n for n, o in sim.scene.objects.items() if o.qpos_adr is not None]
         while sim.time < t_end and any(sim.object_speed(n) > AT_REST for n in movable):

@@ -128,12 +128,13 @@ class Behaviour(ABC):
         The monitor watches that a grasp keeps its object in the hand as it lifts, and that a place
         keeps it until it lets go.
         """
-        obj = (objects[0],)
+        obj, touches = (objects[0],), self.touches(objects)
         return (
-            phases.ArmMotion.between(member.arm, member.q_pre, member.q_contact, keeps=() if self.closes_hand else obj),
-            phases.HandAction(member.arm, "grip", self.grip_at_contact(member, objects)),
+            phases.ArmMotion.between(member.arm, member.q_pre, member.q_contact, keeps=() if self.closes_hand else obj,
+                                     touches=touches),
+            phases.HandAction(member.arm, "grip", self.grip_at_contact(member, objects), watch=phases.Watch(touches=touches)),
             phases.ArmMotion.between(member.arm, member.q_contact, *member.q_via, member.q_after,
-                                     keeps=obj if self.closes_hand else ()),
+                                     keeps=obj if self.closes_hand else (), touches=touches),
         )
 
     def grip_at_contact(self, member: Member, objects: tuple[str, ...]) -> float:

@@ -39,13 +39,16 @@ class Watch:
     """What the execution monitor watches while a phase runs (verification's prediction for that moment).
 
     ``keeps``: objects that must stay in this arm's hand throughout (Gr read from the pads' contacts);
-    ``contact_free``: the arm and what it holds may touch nothing else (a planned transit motion; a
-    behaviour's own motion touches its objects and their supports by design). The arm's tracking of
-    its trajectory and MuJoCo's own warnings are watched in every phase.
+    ``contact_free``: the arm and what it holds may touch nothing else (a planned transit motion);
+    ``touches``: otherwise, the movable objects this arm may touch (a behaviour's own objects: its
+    motion touches them, and fixtures and surfaces, by design; None: any, as while a hand is cleared
+    after a failure); the other arm never. The arm's
+    tracking of its trajectory and MuJoCo's own warnings are watched in every phase.
     """
 
     keeps: tuple[str, ...] = ()
     contact_free: bool = False
+    touches: frozenset[str] | None = frozenset()
 
 
 class Phase(Protocol):
@@ -75,9 +78,10 @@ class ArmMotion:
     watch: Watch = Watch()
 
     @classmethod
-    def between(cls, arm: str, *qs: NDArray[np.float64], keeps: tuple[str, ...] = ()) -> ArmMotion:
+    def between(cls, arm: str, *qs: NDArray[np.float64], keeps: tuple[str, ...] = (),
+                touches: frozenset[str] | None = frozenset()) -> ArmMotion:
         """A slow joint-interpolated motion through the given joint values (a behaviour's own motion)."""
-        return cls(arm, np.array(qs), watch=Watch(keeps))
+        return cls(arm, np.array(qs), watch=Watch(keeps, touches=touches))
 
     @cached_property
     def trajectory(self) -> Trajectory:

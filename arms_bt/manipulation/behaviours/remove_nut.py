@@ -87,12 +87,12 @@ class RemoveNut(Behaviour):
         return frozenset(objects)
 
     def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
-        arm, nut = member.arm, objects[1]
+        arm, nut, touches = member.arm, objects[1], self.touches(objects)
         candidate = next(c for c in sets.load_set(objects[0], self.name, nut).candidates if c.id == member.candidate)
         return (
             SeatAndFollow(arm, objects[0], nut, candidate, (member.q_contact, *member.q_via)),
-            phases.HandAction(arm, "trigger", model.TRIGGER_RETRACTED, 0.2, phases.Watch((objects[0],))),
-            phases.ArmMotion.between(arm, member.q_via[-1], member.q_after, keeps=(objects[0],)),
+            phases.HandAction(arm, "trigger", model.TRIGGER_RETRACTED, 0.2, phases.Watch((objects[0],), touches=touches)),
+            phases.ArmMotion.between(arm, member.q_via[-1], member.q_after, keeps=(objects[0],), touches=touches),
         )
 
     def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
@@ -126,7 +126,7 @@ class SeatAndFollow:
     @property
     def watch(self) -> phases.Watch:
         """The driver must stay in the hand while it seats and turns the nut."""
-        return phases.Watch((self.tool,))
+        return phases.Watch((self.tool,), touches=frozenset((self.tool, self.nut)))
 
     def simulate(self, world: ModelWorld) -> None:
         world.set_arm(self.arm, self.planned[-1])
@@ -139,7 +139,7 @@ class SeatAndFollow:
         length = thread_length(sim.scene, self.nut)
         marks = np.array([length * k / FOLLOW_POINTS for k in range(FOLLOW_POINTS)] + [length + RUN_OUT])
         qs = self._targets(world, np.array(self.planned))
-        yield from phases.ArmMotion.between(self.arm, world.joint_values(self.arm), qs[0], keeps=(self.tool,)).execute(world)
+        yield from phases.ArmMotion.between(self.arm, world.joint_values(self.arm), qs[0]).execute(world)
         start = thread.rise(sim.data)
         sim.data.ctrl[info.hand_ctrl("trigger")] = model.TRIGGER_EXTENDED
         t_end, k = sim.time + TRIGGER_DEADLINE, 0
