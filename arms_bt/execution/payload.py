@@ -35,17 +35,20 @@ class PayloadCompensation:
         self._gravity = m.opt.gravity.copy()
         self._jac = np.zeros((3, m.nv))
         self.held: dict[str, str] = {}  # arm -> the object it compensates for now
+        self._cleared: set[str] = set()  # arms whose applied forces this controller has set to zero since they last held
 
     def __call__(self, sim: Simulation) -> None:
         model, data = sim.model, sim.data
         held = dict(sim.held())  # arm -> object (the first it holds)
         for arm, info in self.scene.arms.items():
             dofs = info.dof_adr
-            data.qfrc_applied[dofs] = 0.0
-            self.held.pop(arm, None)
             name = held.get(arm)
             if name is None:
+                if self.held.pop(arm, None) is not None or arm not in self._cleared:
+                    data.qfrc_applied[dofs] = 0.0  # written once when the hand lets go, not before every slice
+                    self._cleared.add(arm)
                 continue
+            self._cleared.discard(arm)
             root = self._root[name]
             # the hand's Jacobian at the object's centre of mass: the object is carried by the hand, not jointed to it
             hand = int(model.site_bodyid[info.site_id])

@@ -32,6 +32,7 @@ class Simulation:
         self.observers: list[Callable[[mujoco.MjData], None]] = []  # called after every step() (a recorder)
         self.payload = PayloadCompensation(scene)  # the arm controllers' feed-forward for what the hands hold
         self._pace: tuple[float, float] | None = None  # (sim time, wall time) at which real-time pacing began
+        self._index_touch()
         self._place_seeded(np.random.default_rng(seed))
         for arm in scene.arms.values():
             self.data.qpos[arm.qpos_adr] = scene.home
@@ -135,10 +136,35 @@ class Simulation:
         pads = self.scene.arms[arm].pad_geoms
         return self.touching(pads, self.scene.objects[obj].geoms) == pads
 
+    def _index_touch(self) -> None:
+        """Lookups for held(): each finger pad's (arm, bit) and the movable objects each geom belongs to."""
+        self._arm_names = tuple(self.scene.arms)
+        self._movable = tuple(n for n, o in self.scene.objects.items() if o.qpos_adr is not None)
+        self._pad_bit = {g: (i, 1 << k) for i, a in enumerate(self.scene.arms.values()) for k, g in enumerate(sorted(a.pad_geoms))}
+        self._all_pads = tuple((1 << len(a.pad_geoms)) - 1 for a in self.scene.arms.values())
+        objects_of: dict[int, tuple[int, ...]] = {}
+        for k, name in enumerate(self._movable):
+            for g in self.scene.objects[name].geoms:
+                objects_of[g] = (*objects_of.get(g, ()), k)
+        self._objects_of = objects_of
+
     def held(self) -> list[tuple[str, str]]:
-        """(arm, movable object) for every hand that holds one by touch, arms in the scene's order."""
-        return [(a, name) for a in self.scene.arms for name, o in self.scene.objects.items()
-                if o.qpos_adr is not None and self.holds(a, name)]
+        """(arm, movable object) for every hand that holds one by touch (both pads on it), arms in the scene's order.
+
+        The same reading as ``holds`` for every pair, in one pass over the contacts (it runs before every slice of physics).
+        """
+        n = self.data.ncon
+        if not n:
+            return []
+        pad_bit, objects_of = self._pad_bit, self._objects_of
+        touched: dict[tuple[int, int], int] = {}  # (arm index, object index) -> bits of the pads that touch it
+        for a, b in self.data.contact.geom[:n].tolist():
+            for pad, other in ((a, b), (b, a)):
+                bit = pad_bit.get(pad)
+                if bit is not None:
+                    for k in objects_of.get(other, ()):
+                        touched[bit[0], k] = touched.get((bit[0], k), 0) | bit[1]
+        return [(self._arm_names[i], self._movable[k]) for (i, k), bits in sorted(touched.items()) if bits == self._all_pads[i]]
 
     def touching(self, geoms_a: frozenset[int], geoms_b: frozenset[int]) -> set[int]:
         """Geoms of ``geoms_a`` in contact with any geom of ``geoms_b``."""

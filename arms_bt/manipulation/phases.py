@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Literal, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from arms_bt.planning.timing import Trajectory, time_path
+from arms_bt.planning.timing import TimingError, Trajectory, time_path
 
 if TYPE_CHECKING:
     from arms_bt.executive.worlds import ModelWorld, PhysicalWorld
@@ -31,6 +31,25 @@ BEHAVIOUR_SPEED = 0.5  # [rad/s] joint speed limit of a behaviour's own (contact
 BEHAVIOUR_ACCEL = 1.0  # [rad/s^2]
 
 Actuator = Literal["grip", "trigger"]
+
+_TIMINGS: dict[bytes, Trajectory] = {}  # a behaviour motion's waypoints -> its toppra timing (a pure function of them)
+_TIMINGS_KEPT = 256  # the oldest is dropped beyond this many
+
+
+def behaviour_timing(waypoints: NDArray[np.float64]) -> Trajectory:
+    """toppra's timing of a behaviour's own motion at BEHAVIOUR_SPEED, computed once per distinct path.
+
+    Verification simulates each motion it plans (``ArmMotion.simulate``) and times it there; execution
+    runs the same member's motion and finds its timing here instead of timing it again.
+    """
+    key = f"{waypoints.shape}".encode() + np.ascontiguousarray(waypoints, dtype=np.float64).tobytes()
+    timed = _TIMINGS.get(key)
+    if timed is None:
+        timed = time_path(waypoints, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL)
+        if len(_TIMINGS) >= _TIMINGS_KEPT:
+            del _TIMINGS[next(iter(_TIMINGS))]
+        _TIMINGS[key] = timed
+    return timed
 
 
 class Phase(Protocol):
@@ -47,8 +66,9 @@ class ArmMotion:
     """Follow a joint path of one arm (a held object moves with the hand).
 
     ``timed`` is the path's timing when it has one already (a planned path);
-    otherwise it is timed by toppra at a behaviour's slow speed when first
-    executed (W_model needs only its end).
+    otherwise it is timed by toppra at a behaviour's slow speed when W_model
+    simulates it (which needs only its end), and execution of the same path
+    reuses that timing (``behaviour_timing``).
     """
 
     arm: str
@@ -64,10 +84,14 @@ class ArmMotion:
     def trajectory(self) -> Trajectory:
         if self.timed is not None:
             return self.timed
-        return time_path(self.waypoints, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL)
+        return behaviour_timing(self.waypoints)
 
     def simulate(self, world: ModelWorld) -> None:
         world.set_arm(self.arm, self.waypoints[-1])
+        try:
+            self.trajectory  # timed now, while verifying: execution reuses it  # noqa: B018
+        except TimingError:
+            pass  # W_model needs only the motion's end; execution meets the error, as it always did
 
     def execute(self, world: PhysicalWorld) -> Iterator[None]:
         return world.track(self.arm, self.trajectory)
