@@ -147,6 +147,8 @@ class Simulation:
             for g in self.scene.objects[name].geoms:
                 objects_of[g] = (*objects_of.get(g, ()), k)
         self._objects_of = objects_of
+        self._is_pad = np.zeros(self.model.ngeom, dtype=bool)
+        self._is_pad[list(self._pad_bit)] = True
 
     def held(self) -> list[tuple[str, str]]:
         """(arm, movable object) for every hand that holds one by touch (both pads on it), arms in the scene's order.
@@ -156,9 +158,13 @@ class Simulation:
         n = self.data.ncon
         if not n:
             return []
+        pairs = self.data.contact.geom[:n]
+        on_pad = self._is_pad[pairs].any(axis=1)
+        if not on_pad.any():
+            return []  # no finger pad touches anything (most slices of a motion)
         pad_bit, objects_of = self._pad_bit, self._objects_of
         touched: dict[tuple[int, int], int] = {}  # (arm index, object index) -> bits of the pads that touch it
-        for a, b in self.data.contact.geom[:n].tolist():
+        for a, b in pairs[on_pad].tolist():
             for pad, other in ((a, b), (b, a)):
                 bit = pad_bit.get(pad)
                 if bit is not None:

@@ -12,13 +12,21 @@ seed table (forward kinematics of SEED_TABLE_SIZE joint values drawn with a
 fixed seed, built on first use), then from uniform draws from the caller's
 rng. An attempt that stalls (a joint held at its limit) or is still far
 after CHEAP_ITERATIONS steps is abandoned, so restarts are cheap.
+
+Each step is mink's: ``mink.build_ik`` assembles the QP (frame task,
+configuration limits) exactly as ``mink.solve_ik`` does, and DAQP solves it
+with the arguments qpsolvers would pass it; calling DAQP directly skips the
+wrappers' per-step bookkeeping (a third of a step's time), not any of the
+numbers. The seed table is searched only when a restart needs it.
 """
 
 from __future__ import annotations
 
 import math
+from ctypes import c_int
 from dataclasses import dataclass, replace
 
+import daqp
 import mink
 import mujoco
 import numpy as np
@@ -83,6 +91,8 @@ class ArmIK:
         self._data = mujoco.MjData(scene.model)
         self.max_iterations = max_iterations
         self._seeds: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None
+        self._seed_norms: NDArray[np.float64] | None = None  # |P|^2 of the seed table's positions
+        self._qp_bounds: tuple[NDArray[np.float64], NDArray[np.intc]] | None = None  # DAQP's blower and sense
 
     def fk(self, q_arm: NDArray[np.float64], qpos: NDArray[np.float64] | None = None) -> Mat4:
         """T_world_site for arm joints q_arm (7,), other joints from qpos."""
@@ -107,13 +117,15 @@ class ArmIK:
                 mujoco.mj_kinematics(self._model, d)
                 P[i], R[i] = d.site_xpos[self._site], d.site_xmat[self._site].reshape(3, 3)
             self._seeds = (Q, P, R)
+            self._seed_norms = np.einsum("ij,ij->i", P, P)
         return self._seeds
 
     def _pose_distance(self, P: NDArray[np.float64], R: NDArray[np.float64], T: Mat4) -> NDArray[np.float64]:
         """Position error + weight x rotation angle of each pose (P (N, 3), R (N, 3, 3)) from T."""
         c = (R.reshape(len(R), 9) @ T[:3, :3].reshape(9) - 1.0) / 2.0
         p = T[:3, 3]
-        d2 = np.maximum(np.einsum("ij,ij->i", P, P) - 2.0 * (P @ p) + p @ p, 0.0)
+        norms = self._seed_norms if self._seeds is not None and P is self._seeds[1] else None
+        d2 = np.maximum((np.einsum("ij,ij->i", P, P) if norms is None else norms) - 2.0 * (P @ p) + p @ p, 0.0)
         return np.sqrt(d2) + SEED_ORIENTATION_WEIGHT * np.arccos(np.clip(c, -1.0, 1.0))
 
     def solve(
@@ -137,23 +149,30 @@ class ArmIK:
         self._task.set_target(mink.SE3.from_matrix(T_world_site))
         q_start = np.asarray(q_start, dtype=float)
         starts: list[NDArray[np.float64]] = [q_start]
-        if restarts:
+
+        def with_seeds() -> list[NDArray[np.float64]]:
+            """q_start and the seed table's nearest entries, in the order they are tried."""
             Q, P, R = self._seed_table()
             dist = self._pose_distance(P, R, T_world_site)
             nearest = np.argpartition(dist, SEEDS_TRIED)[:SEEDS_TRIED]
             nearest = nearest[np.argsort(dist[nearest], kind="stable")]
             seeds = [Q[i] for i in nearest]
-            starts = [q_start, *seeds]
+            out = [q_start, *seeds]
             if seed_first:
                 T0 = self.fk(q_start)
                 if dist[nearest[0]] < self._pose_distance(T0[None, :3, 3], T0[None, :3, :3], T_world_site)[0]:
-                    starts = [seeds[0], q_start, *seeds[1:]]
-            starts = starts[: restarts + 1]
+                    out = [seeds[0], q_start, *seeds[1:]]
+            return out[: restarts + 1]
+
+        if restarts and seed_first:
+            starts = with_seeds()
         if restarts and rng is None:
             rng = np.random.default_rng(0)
         best: IKResult | None = None
         work = 0
         for attempt in range(restarts + 1):
+            if attempt == 1 and not seed_first:
+                starts = with_seeds()  # only now: most solves from a nearby q_start never need it
             if attempt >= len(starts):
                 assert rng is not None
                 starts.append(rng.uniform(self.arm.lower, self.arm.upper))
@@ -175,10 +194,9 @@ class ArmIK:
         while not (pos_err < POSITION_TOL and rot_err < ORIENTATION_TOL) and iterations < cap:
             if cheap and iterations >= CHEAP_ITERATIONS and (pos_err > CHEAP_POSITION or rot_err > CHEAP_ORIENTATION):
                 break
-            try:
-                v = mink.solve_ik(cfg, [self._task], dt=1.0, solver="daqp", damping=DAMPING, limits=self._limits)
-            except mink.NoSolutionFound:
-                break
+            v = self._step(cfg)
+            if v is None:
+                break  # the QP has no solution (mink.solve_ik would raise NoSolutionFound)
             cfg.integrate_inplace(v, 1.0)
             iterations += 1
             before = pos_err + SEED_ORIENTATION_WEIGHT * rot_err
@@ -189,6 +207,24 @@ class ArmIK:
         ok = pos_err < POSITION_TOL and rot_err < ORIENTATION_TOL
         ok = ok and bool(np.all(q_arm >= self.arm.lower - 1e-6) and np.all(q_arm <= self.arm.upper + 1e-6))
         return IKResult(ok, q_arm, pos_err, rot_err, iterations, attempt)
+
+    def _step(self, cfg: mink.Configuration) -> NDArray[np.float64] | None:
+        """mink.solve_ik(cfg, [task], dt=1, solver="daqp", damping=DAMPING, limits) without the wrappers around DAQP.
+
+        The QP is mink's own (build_ik); DAQP gets what qpsolvers' daqp_solve_problem gives it for a QP
+        with inequalities only (bupper h, blower -1e30, sense 0), so the step is the same to the last bit.
+        mink's check_limits is left out: it only warns, and every iterate lies within the limits.
+        """
+        problem = mink.build_ik(cfg, [self._task], 1.0, DAMPING, self._limits)
+        G, h = problem.G, problem.h
+        if self._qp_bounds is None or len(self._qp_bounds[0]) != len(h):
+            self._qp_bounds = (np.full(len(h), -1e30), np.zeros(len(h), dtype=c_int))
+        blower, sense = self._qp_bounds
+        x, _, exitflag, _ = daqp.solve(problem.P, problem.q, G, h, blower, sense, primal_start=None)
+        if exitflag <= 0:
+            return None
+        v: NDArray[np.float64] = x / 1.0  # v = dq / dt with dt = 1, as solve_ik returns it
+        return v
 
     def _errors(self, cfg: mink.Configuration, T: Mat4) -> tuple[float, float]:
         """Position error [m] and rotation angle [rad] of the site from T (as world.pose.angle_between)."""
