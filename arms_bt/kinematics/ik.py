@@ -23,7 +23,6 @@ numbers. The seed table is searched only when a restart needs it.
 from __future__ import annotations
 
 import math
-from ctypes import c_int
 from dataclasses import dataclass, replace
 
 import daqp
@@ -217,8 +216,9 @@ class ArmIK:
         """
         problem = mink.build_ik(cfg, [self._task], 1.0, DAMPING, self._limits)
         G, h = problem.G, problem.h
+        assert G is not None and h is not None  # the arm's joint limits are always there
         if self._qp_bounds is None or len(self._qp_bounds[0]) != len(h):
-            self._qp_bounds = (np.full(len(h), -1e30), np.zeros(len(h), dtype=c_int))
+            self._qp_bounds = (np.full(len(h), -1e30), np.zeros(len(h), dtype=np.intc))
         blower, sense = self._qp_bounds
         x, _, exitflag, _ = daqp.solve(problem.P, problem.q, G, h, blower, sense, primal_start=None)
         if exitflag <= 0:
