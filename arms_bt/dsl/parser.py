@@ -8,16 +8,25 @@ syntax error of a file is reported, in source order, and the rest of the
 file still yields a syntax tree for the checker. Both the parse and the
 transformation to dataclasses are iterative, so depth never overflows the
 Python stack.
+
+lark's analysis of the grammar (about 50 ms) is done once per grammar, lark
+and Python version and kept in the cache folder (``$ARMS_BT_CACHE``, else
+``$XDG_CACHE_HOME/arms_bt``, else ``~/.cache/arms_bt``) through lark's own
+``cache`` option; a process that cannot write there builds the parser itself.
 """
 
 from __future__ import annotations
 
 import functools
+import hashlib
+import os
+import sys
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import lark
 from lark import Lark, Token, Transformer_NonRecursive, Tree, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.lexer import LexerThread
@@ -36,13 +45,39 @@ _QUIET_AFTER_ERROR = 3
 _MAX_SYNTAX_ERRORS = 100
 
 
+_GRAMMAR = Path(__file__).with_name("task.lark")
+_OPTIONS: dict[str, Any] = {
+    "parser": "lalr", "lexer": "contextual", "propagate_positions": True, "maybe_placeholders": True,
+    "cache_grammar": True,  # the grammar itself too (hypothesis's from_lark in the tests reads it)
+}
+
+
+def parser_cache_file() -> Path:
+    """Where lark's analysis of task.lark is kept: named by the grammar, lark's version and Python's."""
+    root = os.environ.get("ARMS_BT_CACHE") or os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "arms_bt")
+    tag = hashlib.sha256(_GRAMMAR.read_bytes() + f"{lark.__version__} {sys.version_info[:2]} {sorted(_OPTIONS.items())}".encode())
+    return Path(root) / f"task-lark-{tag.hexdigest()[:16]}.cache"
+
+
 @functools.lru_cache(maxsize=1)
 def get_parser() -> Lark:
-    """The one parser for ``task.lark``, built on first use."""
-    return Lark.open(
-        "task.lark", rel_to=__file__, parser="lalr", lexer="contextual",
-        propagate_positions=True, maybe_placeholders=True,
-    )
+    """The one parser for ``task.lark``: loaded from the cache file, or built and then written there.
+
+    lark checks the file's hash of the grammar and options itself (and builds afresh when they differ);
+    a new file is written under a name of this process and renamed, so that parallel processes never
+    read half of one.
+    """
+    path = parser_cache_file()
+    if path.is_file():
+        return Lark.open(str(_GRAMMAR), cache=str(path), **_OPTIONS)
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        parser = Lark.open(str(_GRAMMAR), cache=str(tmp), **_OPTIONS)
+        os.replace(tmp, path)
+        return parser
+    except OSError:  # a read-only or missing cache folder: no cache
+        return Lark.open(str(_GRAMMAR), **{k: v for k, v in _OPTIONS.items() if k != "cache_grammar"})
 
 
 @functools.lru_cache(maxsize=1)

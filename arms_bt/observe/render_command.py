@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any
 
 from arms_bt.errors import InputError
-from arms_bt.observe.render import FORMATS, check_report
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
@@ -38,6 +37,8 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Render ``args.file``'s task to ``args.output``; 0 on success, InputError for bad input."""
+    from arms_bt.observe.render import FORMATS  # here: every command builds the CLI's parsers, only render draws
+
     out: Path = args.output
     if out.suffix.lower() not in FORMATS:
         raise InputError(f"{out}: cannot render to {out.suffix or 'a file without a suffix'}; use .dot, .svg or .png")
@@ -66,6 +67,8 @@ def run(args: argparse.Namespace) -> int:
 
 def load_report(path: Path) -> dict[str, Any]:
     """A report written by ``verify --report`` or ``run --report``; InputError when it cannot be one."""
+    from arms_bt.observe.render import check_report
+
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
