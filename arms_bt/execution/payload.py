@@ -40,6 +40,8 @@ class PayloadCompensation:
     def __call__(self, sim: Simulation) -> None:
         model, data = sim.model, sim.data
         held = dict(sim.held())  # arm -> object (the first it holds)
+        if not held and not self.held and len(self._cleared) == len(self.scene.arms):
+            return  # no hand holds anything, and every arm's forces are zero already
         for arm, info in self.scene.arms.items():
             dofs = info.dof_adr
             name = held.get(arm)

@@ -159,9 +159,10 @@ class Simulation:
         if not n:
             return []
         pairs = self.data.contact.geom[:n]
-        on_pad = self._is_pad[pairs].any(axis=1)
-        if not on_pad.any():
+        pads = self._is_pad[pairs]
+        if not pads.any():
             return []  # no finger pad touches anything (most slices of a motion)
+        on_pad = pads.any(axis=1)
         pad_bit, objects_of = self._pad_bit, self._objects_of
         touched: dict[tuple[int, int], int] = {}  # (arm index, object index) -> bits of the pads that touch it
         for a, b in pairs[on_pad].tolist():
