@@ -209,23 +209,41 @@ def bench_numpy(scene: SceneModel, batch: int) -> None:
               f"ratio {kernel_rate / numpy_rate:.1f}")
 
 
+class _SolveIK(ArmIK):
+    """The baseline: each step through mink.solve_ik (qpsolvers' DAQP wrapper), as ArmIK stepped before."""
+
+    def _step(self, cfg):  # type: ignore[no-untyped-def]
+        import mink
+
+        from arms_bt.kinematics.ik import DAMPING
+
+        try:
+            return mink.solve_ik(cfg, [self._task], dt=1.0, solver="daqp", damping=DAMPING, limits=self._limits)
+        except mink.NoSolutionFound:
+            return None
+
+
 def bench_ik(scene: SceneModel, n: int) -> None:
-    ik = ArmIK(scene, "left")
+    ik, baseline = ArmIK(scene, "left"), _SolveIK(scene, "left")
     arm = scene.arms["left"]
     rng = np.random.default_rng(1)
     targets = [ik.fk(rng.uniform(arm.lower, arm.upper)) for _ in range(n)]
-    ik.solve(targets[0], scene.home, restarts=8, rng=np.random.default_rng(2))  # builds the seed table (once per ArmIK)
+    for solver in (ik, baseline):
+        solver.solve(targets[0], scene.home, restarts=8, rng=np.random.default_rng(2))  # builds the seed table (once per ArmIK)
     print(f"IK, {n} hand poses from FK of random joint values, start at home, up to 8 restarts:")
-    for label, seed_first in (("home first (as verification calls it)", False), ("nearer of home and seed first", True)):
+    runs = (("home first (as verification calls it)", ik, False), ("nearer of home and seed first", ik, True),
+            ("baseline: home first, mink.solve_ik steps", baseline, False))
+    for label, solver, seed_first in runs:
+        rng = np.random.default_rng(3)  # the same restarts for each
         times, cpu, ok = [], [], 0
         for T in targets:
             t0, c0 = time.perf_counter(), time.thread_time()
-            r = ik.solve(T, scene.home, restarts=8, rng=rng, seed_first=seed_first)
+            r = solver.solve(T, scene.home, restarts=8, rng=rng, seed_first=seed_first)
             cpu.append(time.thread_time() - c0)
             times.append(time.perf_counter() - t0)
             ok += r.success
         t, c = np.array(times) * 1e3, np.array(cpu) * 1e3
-        print(f"  {label:38s}: success {ok / n * 100:.1f}%  median {np.median(t):.2f} ms  p95 {pct(t, 95):.2f} ms  "
+        print(f"  {label:41s}: success {ok / n * 100:.1f}%  median {np.median(t):.2f} ms  p95 {pct(t, 95):.2f} ms  "
               f"(CPU median {np.median(c):.2f} ms  p95 {pct(c, 95):.2f} ms)")
 
 
@@ -303,6 +321,46 @@ def bench_pick_place(seeds: list[int]) -> None:
     rtf_on = np.median([s_ / e for s_, e in zip(simulated, executes[True]) if e > 0])
     print(f"  real-time factor of execution, median: off {rtf_off:.1f}x, on {rtf_on:.1f}x; bare mj_step of the same scene {bare:.1f}x;"
           f" ratios {rtf_off / bare:.2f} and {rtf_on / bare:.2f} (targets 0.7 and 0.5)")
+    _mj_step_share(seeds[0])
+
+
+def _mj_step_share(seed: int) -> None:
+    """One execution in this process, mujoco.mj_step timed inside it: the ceiling of the ratio to bare stepping."""
+    import mujoco
+
+    from arms_bt.execution.sim import Simulation
+    from arms_bt.executive.execute import Executor, tick_to_end
+    from arms_bt.executive.worlds import PhysicalWorld
+    from arms_bt.session import Request, Session
+
+    session = Session(Request(ROOT / "tasks" / "pick_place.task", None, seed, 0.003), "run")
+    root, plan = session.verify()
+    sim = session.sim
+    assert sim is not None
+    executor = Executor(session.ctx, plan, PhysicalWorld(sim, session.estimator, session.ctx))
+    real, spent = mujoco.mj_step, [0.0, 0]
+
+    def timed(m, d, nstep=1):  # type: ignore[no-untyped-def]
+        t0 = time.perf_counter()
+        real(m, d, nstep)
+        spent[0] += time.perf_counter() - t0
+        spent[1] += nstep
+
+    mujoco.mj_step = timed
+    try:
+        t0 = time.perf_counter()
+        tick_to_end(root, executor)
+        wall = time.perf_counter() - t0
+    finally:
+        mujoco.mj_step = real
+    bare_sim = Simulation(sim.scene, seed)
+    t0 = time.perf_counter()
+    real(bare_sim.model, bare_sim.data, nstep=spent[1])
+    bare = (time.perf_counter() - t0) / spent[1]
+    step = spent[0] / spent[1]
+    print(f"  seed {seed} in this process: mj_step {step * 1e6:.1f} us per step inside execution (the grasp's contacts) against"
+          f" {bare * 1e6:.1f} us bare, {spent[0] / wall * 100:.0f}% of execution's {wall:.3f} s; ratio to bare {bare * spent[1] / wall:.2f},"
+          f" ceiling with no executive overhead at all {bare / step:.2f}")
 
 
 def _bare_stepping(seconds: float = 10.0) -> float:

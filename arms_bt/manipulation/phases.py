@@ -33,7 +33,7 @@ BEHAVIOUR_ACCEL = 1.0  # [rad/s^2]
 Actuator = Literal["grip", "trigger"]
 
 _TIMINGS: dict[bytes, Trajectory] = {}  # a behaviour motion's waypoints -> its toppra timing (a pure function of them)
-_TIMINGS_KEPT = 256  # the oldest is dropped beyond this many
+_TIMINGS_KEPT = 128  # the oldest is dropped beyond this many
 
 
 def behaviour_timing(waypoints: NDArray[np.float64]) -> Trajectory:
