@@ -8,6 +8,7 @@ use of any of their attributes, and they leave sys.modules right after.
 
 from __future__ import annotations
 
+import functools
 import importlib
 import sys
 import types
@@ -82,6 +83,15 @@ def densify(path: NDArray[np.float64], step: float = DENSIFY) -> NDArray[np.floa
     return np.array(out)
 
 
+@functools.lru_cache(maxsize=16)
+def _limits(dof: int, vmax: float, amax: float) -> tuple[Any, Any]:
+    """toppra's joint velocity and acceleration constraints, built once per limits (they keep no state of a path;
+    building them formats their limits into text, a millisecond per path)."""
+    vlim = np.column_stack([-np.full(dof, vmax), np.full(dof, vmax)])
+    alim = np.column_stack([-np.full(dof, amax), np.full(dof, amax)])
+    return constraint.JointVelocityConstraint(vlim), constraint.JointAccelerationConstraint(alim)
+
+
 def time_path(
     path: NDArray[np.float64], dt: float, vmax: float = VELOCITY_LIMIT, amax: float = ACCELERATION_LIMIT
 ) -> Trajectory:
@@ -99,13 +109,7 @@ def time_path(
     # s is arc length, not normalised to [0, 1]: for a path of a milliradian, ds/dt would be ~1000 times the
     # joint speed and toppra's LPs ill-conditioned ("not controllable": no timing for a re-grasp's 1.3 mrad move)
     spline = ta.SplineInterpolator(s, dense)
-    dof = dense.shape[1]
-    vlim = np.column_stack([-np.full(dof, vmax), np.full(dof, vmax)])
-    alim = np.column_stack([-np.full(dof, amax), np.full(dof, amax)])
-    inst = algo.TOPPRA(
-        [constraint.JointVelocityConstraint(vlim), constraint.JointAccelerationConstraint(alim)],
-        spline, parametrizer="ParametrizeConstAccel",
-    )
+    inst = algo.TOPPRA(list(_limits(dense.shape[1], vmax, amax)), spline, parametrizer="ParametrizeConstAccel")
     traj = inst.compute_trajectory()
     if traj is None:
         raise TimingError("toppra found no timing for the path")
