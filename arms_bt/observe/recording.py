@@ -147,7 +147,8 @@ class Recorder:
         self.rec.log("tree/log", rr.TextLog(f"{node}: {message}", level=level))
         if node in self._status and status in STATUS_COLOURS:
             self._status[node] = status
-            self.rec.log("tree/graph", rr.GraphNodes(self._node_ids, labels=self._labels, colors=self._colours()))
+            # only the colours change: the node ids and labels logged with the tree stay (rerun's partial update)
+            self.rec.log("tree/graph", rr.GraphNodes.from_fields(colors=self._colours()))
 
     def log_plan(self, plan: Plan, site_positions: Callable[[BehStep], list[np.ndarray]], time: float) -> None:
         """Each step's path as a line through the hand's positions, and the candidates tried."""
