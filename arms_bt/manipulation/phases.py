@@ -46,6 +46,7 @@ def behaviour_timing(waypoints: NDArray[np.float64]) -> Trajectory:
     timed = _TIMINGS.get(key)
     if timed is None:
         timed = time_path(waypoints, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL)
+        timed.q.setflags(write=False)  # shared by every motion of this path: nobody may write into it
         if len(_TIMINGS) >= _TIMINGS_KEPT:
             del _TIMINGS[next(iter(_TIMINGS))]
         _TIMINGS[key] = timed
