@@ -267,8 +267,17 @@ def bench_startup(runs: int) -> None:
     print(f"  baselines: bare interpreter {np.median(bare):.2f} s, importing the dependencies alone {np.median(deps):.2f} s")
 
 
-def _run_once(seed: int, rrd: Path | None) -> tuple[dict, float, int]:
-    """One `arms-bt run` in a fresh process: (report, whole wall time [s], peak RSS [KiB])."""
+_BARE_AFTER = (  # in the run's own process, right after it: bare mj_step of the scene (its real-time factor)
+    "import time, mujoco; from pathlib import Path; from arms_bt.execution.sim import Simulation; "
+    "from arms_bt.scene.model import SceneModel; "
+    "s = Simulation(SceneModel(Path('models/scenes/tabletop.xml')), 0); n = int(3.0 / s.model.opt.timestep); "
+    "t0 = time.perf_counter(); mujoco.mj_step(s.model, s.data, nstep=n); print('BARE', 3.0 / (time.perf_counter() - t0)); "
+)
+
+
+def _run_once(seed: int, rrd: Path | None) -> tuple[dict, float, int, float]:
+    """One `arms-bt run` in a fresh process: (report, whole wall time [s], peak RSS [KiB], bare stepping's real-time
+    factor measured in the same process right after the run)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "r.json"
         args = ["run", str(ROOT / "tasks" / "pick_place.task"), "--seed", str(seed), "--noise", "0.003", "--report", str(out)]
@@ -276,12 +285,13 @@ def _run_once(seed: int, rrd: Path | None) -> tuple[dict, float, int]:
             args += ["--rerun", str(rrd)]
         cmd = [sys.executable, "-c",
                "import resource,sys; from arms_bt.cli import main; rc=main(sys.argv[1:]); "
-               "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); sys.exit(rc)", *args]
+               "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); " + _BARE_AFTER + "sys.exit(rc)", *args]
         t0 = time.perf_counter()
         p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
         wall = time.perf_counter() - t0
         rss = next((int(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("MAXRSS")), 0)
-        return json.loads(out.read_text()), wall, rss
+        bare = next((float(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("BARE")), float("nan"))
+        return json.loads(out.read_text()), wall, rss, bare
 
 
 def bench_pick_place(seeds: list[int]) -> None:
@@ -293,22 +303,24 @@ def bench_pick_place(seeds: list[int]) -> None:
     processes: dict[bool, list[float]] = {False: [], True: []}
     sizes = []
     simulated = []
+    own: dict[bool, list[float]] = {False: [], True: []}  # each run's ratio to bare stepping in its own process
     for seed in seeds:
         with tempfile.TemporaryDirectory() as tmp:
             rrd = Path(tmp) / "run.rrd"
             for recording in (False, True):
-                r, wall, rss = _run_once(seed, rrd if recording else None)
+                r, wall, rss, bare_here = _run_once(seed, rrd if recording else None)
                 t = r["timings"]
                 walls[recording].append(t["verify"] + t.get("execute", 0.0))
                 executes[recording].append(t.get("execute", 0.0))
                 processes[recording].append(wall)
                 rtf = r["simulated_time"] / t["execute"] if t.get("execute") else float("nan")
+                own[recording].append(rtf / bare_here)
                 if not recording:
                     simulated.append(r["simulated_time"])
                 tag = "rec on " if recording else "rec off"
                 print(f"  seed {seed:2d} {tag}: {r['status']:8s} verify {t['verify']:.2f} s  execute {t.get('execute', 0):.2f} s "
                       f"for {r['simulated_time']:.1f} s simulated (real-time factor {rtf:5.1f})  "
-                      f"process {wall:.1f} s  peak memory {rss / 1024:.0f} MiB")
+                      f"process {wall:.1f} s  peak memory {rss / 1024:.0f} MiB  bare stepping there {bare_here:5.1f}x: ratio {rtf / bare_here:.2f}")
                 if recording:
                     sizes.append(rrd.stat().st_size / max(r["simulated_time"], 1e-9))
     phases = (("whole process", processes), ("verify+execute (includes importing rerun-sdk)", walls), ("execute", executes))
@@ -321,6 +333,8 @@ def bench_pick_place(seeds: list[int]) -> None:
     rtf_on = np.median([s_ / e for s_, e in zip(simulated, executes[True]) if e > 0])
     print(f"  real-time factor of execution, median: off {rtf_off:.1f}x, on {rtf_on:.1f}x; bare mj_step of the same scene {bare:.1f}x;"
           f" ratios {rtf_off / bare:.2f} and {rtf_on / bare:.2f} (targets 0.7 and 0.5)")
+    print(f"  median of each run's ratio to bare stepping in its own process (steadier under load): off {np.median(own[False]):.2f},"
+          f" on {np.median(own[True]):.2f}")
     _mj_step_share(seeds[0])
 
 
