@@ -76,6 +76,28 @@ def arm_only_model(scene: SceneModel, arm: str) -> mujoco.MjModel:
     return spec.compile()
 
 
+class _ArmJointLimits(mink.ConfigurationLimit):
+    """mink's ConfigurationLimit for an arm of hinge joints, its constant G built once.
+
+    mink rebuilds G = [P; -P] and the lists around it at every step; h is computed here as there
+    (mj_differentiatePos to each limit, times the gain), so the constraint is the same to the last bit.
+    """
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        super().__init__(model)
+        assert self.projection_matrix is not None and len(self._ball_qposadr) == 0  # an arm: hinges only
+        self._G = np.vstack([self.projection_matrix, -self.projection_matrix])
+        self._G.setflags(write=False)
+        self._dq_max, self._dq_min = np.empty(model.nv), np.empty(model.nv)
+
+    def compute_qp_inequalities(self, configuration: mink.Configuration, dt: float) -> mink.limits.Constraint:
+        q = configuration.data.qpos  # read only here (mink copies it)
+        mujoco.mj_differentiatePos(self.model, self._dq_max, 1.0, q, self.upper)
+        mujoco.mj_differentiatePos(self.model, self._dq_min, 1.0, self.lower, q)
+        h = np.hstack([self.gain * self._dq_max[self.indices], self.gain * self._dq_min[self.indices]])
+        return mink.limits.Constraint(G=self._G, h=h)
+
+
 class ArmIK:
     """Solves T_world_site -> arm joint values for one arm."""
 
@@ -86,7 +108,7 @@ class ArmIK:
         self._site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{arm}/grasp")
         self._config = mink.Configuration(model)
         self._task = mink.FrameTask(f"{arm}/grasp", "site", position_cost=1.0, orientation_cost=ORIENTATION_COST, lm_damping=DAMPING)
-        self._limits = [mink.ConfigurationLimit(model)]
+        self._limits = [_ArmJointLimits(model)]
         self._data = mujoco.MjData(scene.model)
         self.max_iterations = max_iterations
         self._seeds: tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]] | None = None
