@@ -209,23 +209,41 @@ def bench_numpy(scene: SceneModel, batch: int) -> None:
               f"ratio {kernel_rate / numpy_rate:.1f}")
 
 
+class _SolveIK(ArmIK):
+    """The baseline: each step through mink.solve_ik (qpsolvers' DAQP wrapper), as ArmIK stepped before."""
+
+    def _step(self, cfg):  # type: ignore[no-untyped-def]
+        import mink
+
+        from arms_bt.kinematics.ik import DAMPING
+
+        try:
+            return mink.solve_ik(cfg, [self._task], dt=1.0, solver="daqp", damping=DAMPING, limits=self._limits)
+        except mink.NoSolutionFound:
+            return None
+
+
 def bench_ik(scene: SceneModel, n: int) -> None:
-    ik = ArmIK(scene, "left")
+    ik, baseline = ArmIK(scene, "left"), _SolveIK(scene, "left")
     arm = scene.arms["left"]
     rng = np.random.default_rng(1)
     targets = [ik.fk(rng.uniform(arm.lower, arm.upper)) for _ in range(n)]
-    ik.solve(targets[0], scene.home, restarts=8, rng=np.random.default_rng(2))  # builds the seed table (once per ArmIK)
+    for solver in (ik, baseline):
+        solver.solve(targets[0], scene.home, restarts=8, rng=np.random.default_rng(2))  # builds the seed table (once per ArmIK)
     print(f"IK, {n} hand poses from FK of random joint values, start at home, up to 8 restarts:")
-    for label, seed_first in (("home first (as verification calls it)", False), ("nearer of home and seed first", True)):
+    runs = (("home first (as verification calls it)", ik, False), ("nearer of home and seed first", ik, True),
+            ("baseline: home first, mink.solve_ik steps", baseline, False))
+    for label, solver, seed_first in runs:
+        rng = np.random.default_rng(3)  # the same restarts for each
         times, cpu, ok = [], [], 0
         for T in targets:
             t0, c0 = time.perf_counter(), time.thread_time()
-            r = ik.solve(T, scene.home, restarts=8, rng=rng, seed_first=seed_first)
+            r = solver.solve(T, scene.home, restarts=8, rng=rng, seed_first=seed_first)
             cpu.append(time.thread_time() - c0)
             times.append(time.perf_counter() - t0)
             ok += r.success
         t, c = np.array(times) * 1e3, np.array(cpu) * 1e3
-        print(f"  {label:38s}: success {ok / n * 100:.1f}%  median {np.median(t):.2f} ms  p95 {pct(t, 95):.2f} ms  "
+        print(f"  {label:41s}: success {ok / n * 100:.1f}%  median {np.median(t):.2f} ms  p95 {pct(t, 95):.2f} ms  "
               f"(CPU median {np.median(c):.2f} ms  p95 {pct(c, 95):.2f} ms)")
 
 
@@ -249,8 +267,17 @@ def bench_startup(runs: int) -> None:
     print(f"  baselines: bare interpreter {np.median(bare):.2f} s, importing the dependencies alone {np.median(deps):.2f} s")
 
 
-def _run_once(seed: int, rrd: Path | None) -> tuple[dict, float, int]:
-    """One `arms-bt run` in a fresh process: (report, whole wall time [s], peak RSS [KiB])."""
+_BARE_AFTER = (  # in the run's own process, right after it: bare mj_step of the scene (its real-time factor)
+    "import time, mujoco; from pathlib import Path; from arms_bt.execution.sim import Simulation; "
+    "from arms_bt.scene.model import SceneModel; "
+    "s = Simulation(SceneModel(Path('models/scenes/tabletop.xml')), 0); n = int(3.0 / s.model.opt.timestep); "
+    "t0 = time.perf_counter(); mujoco.mj_step(s.model, s.data, nstep=n); print('BARE', 3.0 / (time.perf_counter() - t0)); "
+)
+
+
+def _run_once(seed: int, rrd: Path | None) -> tuple[dict, float, int, float]:
+    """One `arms-bt run` in a fresh process: (report, whole wall time [s], peak RSS [KiB], bare stepping's real-time
+    factor measured in the same process right after the run)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "r.json"
         args = ["run", str(ROOT / "tasks" / "pick_place.task"), "--seed", str(seed), "--noise", "0.003", "--report", str(out)]
@@ -258,12 +285,13 @@ def _run_once(seed: int, rrd: Path | None) -> tuple[dict, float, int]:
             args += ["--rerun", str(rrd)]
         cmd = [sys.executable, "-c",
                "import resource,sys; from arms_bt.cli import main; rc=main(sys.argv[1:]); "
-               "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); sys.exit(rc)", *args]
+               "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); " + _BARE_AFTER + "sys.exit(rc)", *args]
         t0 = time.perf_counter()
         p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
         wall = time.perf_counter() - t0
         rss = next((int(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("MAXRSS")), 0)
-        return json.loads(out.read_text()), wall, rss
+        bare = next((float(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("BARE")), float("nan"))
+        return json.loads(out.read_text()), wall, rss, bare
 
 
 def bench_pick_place(seeds: list[int]) -> None:
@@ -275,22 +303,24 @@ def bench_pick_place(seeds: list[int]) -> None:
     processes: dict[bool, list[float]] = {False: [], True: []}
     sizes = []
     simulated = []
+    own: dict[bool, list[float]] = {False: [], True: []}  # each run's ratio to bare stepping in its own process
     for seed in seeds:
         with tempfile.TemporaryDirectory() as tmp:
             rrd = Path(tmp) / "run.rrd"
             for recording in (False, True):
-                r, wall, rss = _run_once(seed, rrd if recording else None)
+                r, wall, rss, bare_here = _run_once(seed, rrd if recording else None)
                 t = r["timings"]
                 walls[recording].append(t["verify"] + t.get("execute", 0.0))
                 executes[recording].append(t.get("execute", 0.0))
                 processes[recording].append(wall)
                 rtf = r["simulated_time"] / t["execute"] if t.get("execute") else float("nan")
+                own[recording].append(rtf / bare_here)
                 if not recording:
                     simulated.append(r["simulated_time"])
                 tag = "rec on " if recording else "rec off"
                 print(f"  seed {seed:2d} {tag}: {r['status']:8s} verify {t['verify']:.2f} s  execute {t.get('execute', 0):.2f} s "
                       f"for {r['simulated_time']:.1f} s simulated (real-time factor {rtf:5.1f})  "
-                      f"process {wall:.1f} s  peak memory {rss / 1024:.0f} MiB")
+                      f"process {wall:.1f} s  peak memory {rss / 1024:.0f} MiB  bare stepping there {bare_here:5.1f}x: ratio {rtf / bare_here:.2f}")
                 if recording:
                     sizes.append(rrd.stat().st_size / max(r["simulated_time"], 1e-9))
     phases = (("whole process", processes), ("verify+execute (includes importing rerun-sdk)", walls), ("execute", executes))
@@ -303,6 +333,48 @@ def bench_pick_place(seeds: list[int]) -> None:
     rtf_on = np.median([s_ / e for s_, e in zip(simulated, executes[True]) if e > 0])
     print(f"  real-time factor of execution, median: off {rtf_off:.1f}x, on {rtf_on:.1f}x; bare mj_step of the same scene {bare:.1f}x;"
           f" ratios {rtf_off / bare:.2f} and {rtf_on / bare:.2f} (targets 0.7 and 0.5)")
+    print(f"  median of each run's ratio to bare stepping in its own process (steadier under load): off {np.median(own[False]):.2f},"
+          f" on {np.median(own[True]):.2f}")
+    _mj_step_share(seeds[0])
+
+
+def _mj_step_share(seed: int) -> None:
+    """One execution in this process, mujoco.mj_step timed inside it: the ceiling of the ratio to bare stepping."""
+    import mujoco
+
+    from arms_bt.execution.sim import Simulation
+    from arms_bt.executive.execute import Executor, tick_to_end
+    from arms_bt.executive.worlds import PhysicalWorld
+    from arms_bt.session import Request, Session
+
+    session = Session(Request(ROOT / "tasks" / "pick_place.task", None, seed, 0.003), "run")
+    root, plan = session.verify()
+    sim = session.sim
+    assert sim is not None
+    executor = Executor(session.ctx, plan, PhysicalWorld(sim, session.estimator, session.ctx))
+    real, spent = mujoco.mj_step, [0.0, 0]
+
+    def timed(m, d, nstep=1):  # type: ignore[no-untyped-def]
+        t0 = time.perf_counter()
+        real(m, d, nstep)
+        spent[0] += time.perf_counter() - t0
+        spent[1] += nstep
+
+    mujoco.mj_step = timed
+    try:
+        t0 = time.perf_counter()
+        tick_to_end(root, executor)
+        wall = time.perf_counter() - t0
+    finally:
+        mujoco.mj_step = real
+    bare_sim = Simulation(sim.scene, seed)
+    t0 = time.perf_counter()
+    real(bare_sim.model, bare_sim.data, nstep=spent[1])
+    bare = (time.perf_counter() - t0) / spent[1]
+    step = spent[0] / spent[1]
+    print(f"  seed {seed} in this process: mj_step {step * 1e6:.1f} us per step inside execution (the grasp's contacts) against"
+          f" {bare * 1e6:.1f} us bare, {spent[0] / wall * 100:.0f}% of execution's {wall:.3f} s; ratio to bare {bare * spent[1] / wall:.2f},"
+          f" ceiling with no executive overhead at all {bare / step:.2f}")
 
 
 def _bare_stepping(seconds: float = 10.0) -> float:

@@ -26,7 +26,7 @@ from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
 from arms_bt.manipulation.phases import CONTROL_DT, ArmMotion, Watch
 from arms_bt.planning.collision import PLANNING_MARGIN
 from arms_bt.planning.explain import collision_partner
-from arms_bt.planning.timing import TimingError, Trajectory, time_path
+from arms_bt.planning.timing import TimingError, Trajectory, reanchored, time_path
 from arms_bt.reasons import Reason, Rejection
 from arms_bt.world.interface import World
 from arms_bt.world.state import WorldState
@@ -35,7 +35,7 @@ __all__ = ["generate_manipulation_set", "move_arm_using_plan", "move_for_behavio
 
 MAX_JUMP = 0.9  # [rad] largest joint change allowed along a short Cartesian motion (else the IK flipped)
 IK_RESTARTS = 4
-START_TOL = 1e-4  # [rad] a measured start further than this from the path's start re-times the path from it
+START_TOL = 1e-4  # [rad] a measured start further than this from the path's start re-anchors the path there
 
 
 def generate_manipulation_set(
@@ -152,13 +152,14 @@ def move_arm_using_plan(
 ) -> Generator[None, None, Outcome]:
     """MOVE ARM USING PLAN: follow a planned path, touching nothing, with ``keeps`` in the hand throughout.
 
-    A path whose start is within START_BOUND of the measured joint state is re-anchored there (re-timed
-    from it); one further away is refused by the safety check before anything moves.
+    A path whose start is within START_BOUND of the measured joint state is re-anchored there (the
+    offset faded out over its first half second); one further away is refused by the safety check
+    before anything moves.
     """
     traj = path
     q_now = world.joint_values(arm)
-    if START_TOL < np.max(np.abs(q_now - traj.q[0])) <= START_BOUND and np.isfinite(waypoints).all():
-        traj = time_path(np.vstack([q_now, waypoints[1:]]), CONTROL_DT)
+    if START_TOL < np.max(np.abs(q_now - traj.q[0])) <= START_BOUND:
+        traj = reanchored(traj, q_now)
     stopped = yield from world.perform(ArmMotion(arm, traj.q[[0, -1]], traj, Watch(keeps, contact_free=True)))
     if stopped is not None:
         return stopped
