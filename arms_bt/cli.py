@@ -2,28 +2,34 @@
 
 Exit codes: 0 success; 1 the task failed or cannot be verified (``fmt
 --check``: a file is not formatted); 2 bad input; 3 an internal error (one
-line, no traceback); 130 interrupted.
+line, no traceback); 4 an output could not be written at the end (after the
+outcome is printed); 5 another run is writing the same outputs; 130 SIGINT,
+143 SIGTERM (interrupted: the arms hold, the report says so).
+
+The signal handlers are installed by :func:`entry` before anything heavy is
+imported (this module imports only the standard library, arms_bt.errors and
+the render command's light parts at load time).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import signal
 import sys
 from collections import Counter
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn, TextIO
 
-from arms_bt import __version__
-from arms_bt.errors import InputError, TaskFailed
+from arms_bt import __version__, interrupts
+from arms_bt.errors import InputError, OutputBusy, OutputFailed, TaskFailed
 from arms_bt.observe import render_command
 
 if TYPE_CHECKING:
     from arms_bt.observe.report import Report
 
-EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERNAL, EXIT_OUTPUT, EXIT_BUSY = 0, 1, 2, 3, 4, 5
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM
 
 
 class _Parser(argparse.ArgumentParser):
@@ -35,6 +41,7 @@ class _Parser(argparse.ArgumentParser):
 
 MAX_SEED = 2**63  # seeds are 0 <= seed < 2^63; OMPL takes (seed mod (2^32 - 1)) + 1 (planning/joint_planner.py)
 MAX_NOISE = 0.05  # [m] estimator noise beyond this is no estimate of a 5 cm block at all
+NOISE_WARNING = 0.01  # [m] a failure under this much noise or more says that the noise may be the cause
 
 
 def _bounded(kind: type[int] | type[float], upper: float) -> Callable[[str], int | float]:
@@ -171,55 +178,29 @@ def _routes(report: Report, out: TextIO) -> None:
         print(line, file=out)
 
 
-def _session(args: argparse.Namespace) -> int:
-    from arms_bt.session import Request, Session
+def _failed(report: Report, exc: TaskFailed) -> None:
+    print(f"arms-bt: {exc}", file=sys.stderr)
+    f = report.failure
+    if f and f.get("counts"):
+        counts = ", ".join(f"{n} {k}" for k, n in f["counts"].items())
+        print(f"  {f['tried']} candidates: {counts}", file=sys.stderr)
+    if report.noise >= NOISE_WARNING:
+        print(f"  note: with --noise {report.noise:g} the estimate is off by about {report.noise * 1000:.0f} mm per axis "
+              "(and ten times that in radians): the noise may be the cause", file=sys.stderr)
+    _routes(report, sys.stderr)
 
-    if args.report is not None and args.rerun is not None and args.report.resolve() == args.rerun.resolve():
-        raise InputError(f"--report and --rerun name the same file {args.report}: give each its own")
-    for out in (args.report, args.rerun):  # fail before the work, not after it
-        if out is not None and out.resolve() == args.file.resolve():
-            raise InputError(f"{out} is the task file itself: an output would overwrite it")
-        if out is not None and not out.parent.is_dir():
-            raise InputError(f"{out}: the folder {out.parent} does not exist")
-        if out is not None and out.is_dir():
-            raise InputError(f"{out} is a folder, not a file")
-    request = Request(args.file, args.task, args.seed, args.noise, args.report, args.rerun, args.spawn,
-                      realtime=getattr(args, "realtime", False), all_routes=args.all_routes)
-    session = Session(request, args.command)
-    report = session.report
-    try:
-        if args.command == "verify":
-            session.verify()
-            print(f"verified {report.task} (seed {args.seed}) in {report.timings['verify']:.2f} s")
-        else:
-            session.run()
-            print(f"ran {report.task} (seed {args.seed}): success; verify {report.timings['verify']:.2f} s, "
-                  f"execute {report.timings['execute']:.2f} s for {report.simulated_time:.1f} s simulated")
-        _summary(report)
-        return EXIT_OK
-    except TaskFailed as exc:
-        print(f"arms-bt: {exc}", file=sys.stderr)
-        f = report.failure
-        if f and f.get("counts"):
-            counts = ", ".join(f"{n} {k}" for k, n in f["counts"].items())
-            print(f"  {f['tried']} candidates: {counts}", file=sys.stderr)
-        _routes(report, sys.stderr)
-        return EXIT_FAILED
-    except KeyboardInterrupt:
-        if session.sim is not None:
-            session.sim.hold()
-        report.status = "interrupted"
-        print("arms-bt: interrupted; the arms hold where they are", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    finally:
-        session.close()
-        report.write(args.report)
+
+def _session(args: argparse.Namespace) -> int:
+    from arms_bt import run_command
+
+    return run_command.run(args, _summary, _failed, _print_input_error)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         args = _parser().parse_args(argv)
+        if args.command not in ("verify", "run"):
+            interrupts.release()  # verify and run release it once their report and recording are open
         if args.command == "check":
             return _check(args.files, args.format)
         if args.command == "fmt":
@@ -236,9 +217,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         _print_input_error(exc)
         return EXIT_INPUT
-    except KeyboardInterrupt:
+    except OutputBusy as exc:
+        print(f"arms-bt: {exc}", file=sys.stderr)
+        return EXIT_BUSY
+    except OutputFailed as exc:
+        print(f"arms-bt: {exc}", file=sys.stderr)
+        return EXIT_OUTPUT
+    except KeyboardInterrupt as exc:
         print("arms-bt: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return interrupts.exit_status(exc)
     except SystemExit as exc:
         return int(exc.code or 0) if not isinstance(exc.code, str) else EXIT_INPUT
     except Exception as exc:  # the boundary: no traceback reaches the user
@@ -248,6 +235,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def entry() -> None:
+    interrupts.install()
     sys.exit(main())
 
 

@@ -3,7 +3,9 @@
 Every error that arms-bt raises on purpose derives from :class:`ArmsBtError`.
 The command line maps :class:`InputError` to exit status 2 (the user's input
 is wrong), :class:`TaskFailed` to exit status 1 (the input is fine but the
-task could not be done) and anything else to an internal error.
+task could not be done), :class:`OutputFailed` to 4 (an output could not be
+written at the end), :class:`OutputBusy` to 5 (another run is writing the same
+outputs) and anything else to an internal error (3).
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["ArmsBtError", "InputError", "InternalError", "TaskFailed", "Unsupported"]
+__all__ = ["ArmsBtError", "InputError", "InternalError", "OutputBusy", "OutputFailed", "TaskFailed", "Unsupported"]
 
 
 class ArmsBtError(Exception):
@@ -32,6 +34,17 @@ class InputError(ArmsBtError):
 
 class TaskFailed(ArmsBtError):
     """The input was valid but the task could not be verified or executed: exit status 1."""
+
+
+class OutputBusy(ArmsBtError):
+    """Another arms-bt run holds the lock on an output of this command: exit status 5, nothing touched."""
+
+
+class OutputFailed(ArmsBtError):
+    """An output (report, recording, picture) could not be written at the end: exit status 4.
+
+    Printed after the task's outcome, which it does not hide.
+    """
 
 
 class InternalError(ArmsBtError):

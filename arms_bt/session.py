@@ -8,6 +8,7 @@ estimate W_est, verify on W_model, and (for ``run``) execute in MuJoCo.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -65,14 +66,25 @@ def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
 class Session:
     """Holds what a verify or run builds, so that an interrupt can still report."""
 
-    def __init__(self, request: Request, command: str, scenes: dict[Path, SceneModel] | None = None) -> None:
+    def __init__(self, request: Request, command: str, scenes: dict[Path, SceneModel] | None = None, *,
+                 report: Report | None = None, recorder: Recorder | None = None,
+                 on_phase: Callable[[Report], None] | None = None) -> None:
+        """``report`` and ``recorder``: opened by the caller before the file is read (the CLI, so that an interrupt
+        at any moment leaves both); ``on_phase``: called with the report when the run enters a phase."""
         self.request = request
         self.scenes = scenes  # a long-lived worker's cache: each scene loaded once, shared by its sessions
-        _, self.task, self.scene_path = load_task(request.path, request.task)
-        self.report = Report(self.task.name.text, str(request.path), command, request.seed, request.noise)
+        self.report = report or Report(request.task or "", str(request.path), command, request.seed, request.noise)
+        self.recorder: Recorder | None = recorder
+        self.on_phase = on_phase
         self.sim: Simulation | None = None  # set by verify(); the CLI holds its arms on an interrupt
         self.executor: Executor | None = None
-        self.recorder: Recorder | None = None
+        _, self.task, self.scene_path = load_task(request.path, request.task)
+        self.report.task = self.task.name.text
+
+    def _phase(self, phase: str) -> None:
+        self.report.phase = phase
+        if self.on_phase is not None:
+            self.on_phase(self.report)
 
     def verify(self) -> tuple[TaskRoot, Plan]:
         from arms_bt.execution.estimator import Estimator
@@ -92,14 +104,18 @@ class Session:
         self.sim = sim = Simulation(scene, self.request.seed)
         self.estimator = Estimator(sim, self.request.noise, self.request.seed)
         self.ctx = PlanningContext(scene, self.request.seed)
-        if self.request.rerun is not None or self.request.spawn:
+        if self.recorder is not None:
+            self.recorder.attach(scene)
+        elif self.request.rerun is not None or self.request.spawn:
             from arms_bt.observe.recording import Recorder
 
-            name = f"{self.task.name.text}-seed{self.request.seed}"
-            self.recorder = recorder = Recorder(scene, self.request.rerun, self.request.spawn, name=name)
+            self.recorder = Recorder(scene, self.request.rerun, self.request.spawn, name=self.recording_name)
+        if self.recorder is not None:
+            recorder = self.recorder
             recorder.log_tree(root, sim.time)
             recorder.sample(sim.data)
             sim.observers.append(recorder.sample)
+        self._phase("verification")
         w0 = self.estimator.estimate()
         plan = Verifier(self.ctx).verify(root, w0, all_routes=self.request.all_routes)
         if self.recorder is not None:
@@ -110,7 +126,13 @@ class Session:
             self.report.set_failure(plan.failure or Failure(root.node_id, Reason.EMPTY_SET, "nothing to verify"))
             raise TaskFailed(f"verification failed at {self._failure_text()}")
         self.report.status = "success"
+        if self.report.command == "verify":
+            self.report.phase = "done"
         return root, plan
+
+    @property
+    def recording_name(self) -> str:
+        return recording_name(self.report.task or self.request.path.stem, self.request.seed)
 
     def _site_positions(self, step: BehStep) -> list[np.ndarray]:
         """The tool site's positions along a step's path, about every 20 ms of motion, shape (3,) each."""
@@ -131,6 +153,7 @@ class Session:
         sim = self.sim
         assert sim is not None
         self.report.status = "failure"
+        self._phase("execution")
         t0 = time.perf_counter()
         if self.request.realtime:
             sim.realtime()
@@ -157,10 +180,16 @@ class Session:
                                             f"final check: {bad.outcome.message}"))
             raise TaskFailed(f"final check: {bad.outcome.message}")
         self.report.status = "success"
+        self.report.phase = "done"
 
     def _failure_text(self) -> str:
         f = self.report.failure or {}
         return f"{f.get('node')}: {f.get('message') or f.get('reason')}"
+
+
+def recording_name(task: str, seed: int) -> str:
+    """The rerun recording id of a task's run with a seed."""
+    return f"{task}-seed{seed}"
 
 
 @dataclass(frozen=True)

@@ -168,8 +168,22 @@ def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_tick
                 if node.status != Status.INVALID:
                     executor.log(node_id, f"{node.status.value}" + (f": {node.feedback_message}" if node.feedback_message else ""))
 
-    for _ in range(max_ticks):
-        tree.tick(post_tick_handler=record)
-        if root.status in (Status.SUCCESS, Status.FAILURE):
-            break
+    try:
+        for _ in range(max_ticks):
+            tree.tick(post_tick_handler=record)
+            if root.status in (Status.SUCCESS, Status.FAILURE):
+                break
+    except BaseException:  # an interrupt (SIGINT, SIGTERM) or a bug: stop the tree, then let it through
+        stop_tree(root, executor)
+        raise
     return root.status
+
+
+def stop_tree(root: py_trees.behaviour.Behaviour, executor: Executor) -> None:
+    """Terminate every node that is running, once each (py_trees' stop), hold the arms, log what was stopped."""
+    running = [node_path(n) for n in root.iterate() if n.status == Status.RUNNING]
+    executor.hold()
+    root.stop(Status.INVALID)
+    executor.hold()
+    for node_id in running:
+        executor.log(node_id, "INVALID: interrupted while running")

@@ -10,12 +10,20 @@ outcome), ``tree/graph`` (the compiled tree, nodes coloured by status) and
 
 Body poses are sampled into NumPy buffers while the simulation steps and sent
 in columns (``rr.send_columns``) at each flush, so recording costs little
-wall time; ``close()`` flushes, so an interrupted run still leaves a file
-that ends where the run stopped.
+wall time. The file is written in place from the start (the stream is opened
+before the scene loads, :meth:`Recorder.attach` adds the scene) and flushed
+to disk every ``FLUSH_PERIOD`` of simulated time, so that even a killed
+process leaves a file that ``rerun rrd print`` reads up to about that long
+before the kill; ``close()`` flushes and writes the footer, so an interrupted
+run leaves a file that ``rerun rrd verify`` accepts. Every flush has a
+deadline: a viewer (``--spawn``) that failed to start or went away is
+reported once and the run goes on without waiting for it.
 """
 
 from __future__ import annotations
 
+import socket
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -38,6 +46,9 @@ OUTCOME_COLOURS = {
 }
 STATUS_COLOURS = {"SUCCESS": (40, 200, 80), "FAILURE": (230, 60, 60), "RUNNING": (240, 200, 40), "INVALID": (160, 160, 160)}
 GEOM_COLOUR = (190, 190, 205)
+FLUSH_PERIOD = 0.5  # [s] of simulated time between flushes to disk (or to the viewer)
+FLUSH_DEADLINE = 2.0  # [s] of wall time one flush may wait
+VIEWER_PORT = 9876  # rerun's default, where rr.spawn() starts the viewer
 
 
 def blueprint() -> rrb.Blueprint:
@@ -52,24 +63,51 @@ def blueprint() -> rrb.Blueprint:
 
 
 class Recorder:
-    def __init__(self, scene: SceneModel, path: Path | None = None, spawn: bool = False, name: str = "arms-bt") -> None:
-        self.scene = scene
+    def __init__(self, scene: SceneModel | None, path: Path | None = None, spawn: bool = False,
+                 name: str = "arms-bt") -> None:
         self.rec = rr.RecordingStream("arms-bt", recording_id=name)
+        self.viewer_problem: str | None = None  # why the viewer (--spawn) did not take the recording, if so
+        self._spawned = spawn
         if spawn:
-            self.rec.spawn()
+            self.rec.spawn(port=VIEWER_PORT)
+            if not _listening(VIEWER_PORT):
+                self._viewer_gone("the rerun viewer did not start (no display?)")
         elif path is not None:
             self.rec.save(str(path))
         self.rec.send_blueprint(blueprint())
-        m = scene.model
-        self._bodies = sorted({int(m.geom_bodyid[g]) for g in range(m.ngeom)} - {0})
-        self._paths = {b: self._body_path(b) for b in self._bodies}
+        self._bodies: list[int] = []
+        self._paths: dict[int, str] = {}
         self._times: list[float] = []
         self._pos: list[np.ndarray] = []
         self._quat: list[np.ndarray] = []
         self._next_sample = 0.0
+        self._next_flush = FLUSH_PERIOD
         self._node_ids: list[str] = []
         self._status: dict[str, str] = {}
+        if scene is not None:
+            self.attach(scene)
+
+    def attach(self, scene: SceneModel) -> None:
+        """The scene, once loaded: its collision shapes, and the bodies whose poses are sampled."""
+        self.scene = scene
+        m = scene.model
+        self._bodies = sorted({int(m.geom_bodyid[g]) for g in range(m.ngeom)} - {0})
+        self._paths = {b: self._body_path(b) for b in self._bodies}
         self._log_shapes()
+
+    def _viewer_gone(self, why: str) -> None:
+        if self.viewer_problem is None:
+            self.viewer_problem = why
+            print(f"arms-bt: {why}; going on without it (the report is still written)", file=sys.stderr)
+
+    def sync(self, deadline: float = FLUSH_DEADLINE) -> None:
+        """Send the buffered poses and wait (at most ``deadline`` seconds) until the file or viewer has them."""
+        self.flush()
+        try:
+            self.rec.flush(timeout_sec=deadline if self.viewer_problem is None else 0.0)
+        except RuntimeError:  # rerun: "Flush timed out"
+            self._viewer_gone("the rerun viewer does not take the recording (it failed or was closed)" if self._spawned
+                              else f"the recording could not be flushed within {deadline:g} s")
 
     def _body_path(self, b: int) -> str:
         name = mujoco.mj_id2name(self.scene.model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
@@ -111,6 +149,9 @@ class Recorder:
         self._times.append(float(data.time))
         self._pos.append(data.xpos[self._bodies].copy())
         self._quat.append(data.xquat[self._bodies].copy())
+        if data.time + 1e-9 >= self._next_flush:
+            self._next_flush = data.time + FLUSH_PERIOD
+            self.sync()
 
     def flush(self) -> None:
         if not self._times:
@@ -169,9 +210,18 @@ class Recorder:
                 labels=[f"{t.arm} {t.candidate}: {o if o == 'chosen' else t.outcome}" for t, o in zip(tried, outcomes)]))
 
     def close(self) -> None:
-        self.flush()
-        self.rec.flush()
+        """Flush (with a deadline) and close: the file gets its footer."""
+        self.sync()
         self.rec.disconnect()
+
+
+def _listening(port: int) -> bool:
+    """Whether something accepts connections on localhost:port (the viewer rr.spawn() started)."""
+    try:
+        with socket.create_connection(("127.0.0.1", port), timeout=0.5):
+            return True
+    except OSError:
+        return False
 
 
 def _plan_path(node: str) -> str:

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from arms_bt.executive.plan import Failure, Plan
+from arms_bt.observe.outputs import write_atomic
 
 if TYPE_CHECKING:
     from arms_bt.world.state import WorldState
@@ -22,7 +21,9 @@ class Report:
     command: str  # "verify" or "run"
     seed: int
     noise: float
-    status: str = "failure"  # success, failure or interrupted
+    status: str = "failure"  # success (exit 0), failure (1), error (2, 3) or interrupted (130, 143)
+    phase: str = "start-up"  # the phase reached: start-up, verification, execution, done
+    error: str | None = None  # for status error: the one-line message
     timings: dict[str, float] = field(default_factory=dict)  # [s] verify, execute
     work: dict[str, int] = field(default_factory=dict)  # verification's checks, IK iterations and solves, RRT queries
     behaviours: list[dict[str, Any]] = field(default_factory=list)
@@ -59,14 +60,7 @@ class Report:
         """Write the report whole or not at all: a unique temporary file in the target's folder, then a rename."""
         if path is None:
             return
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(self.to_json())
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        write_atomic(path, self.to_json().encode("utf-8"))
 
 
 def predicted_facts(world: WorldState) -> dict[str, list[list[str]]]:
