@@ -22,6 +22,7 @@ The order of things, so that nothing is lost and nothing clobbered:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -64,7 +65,7 @@ def _locked(args: argparse.Namespace, summary: Callable[[Report], None], failure
     def save(r: Report) -> None:  # an interim report: a failure to write it is kept for the end, not fatal now
         try:
             with interrupts.deferred():
-                r.write(args.report)
+                dataclasses.replace(r, status="interrupted").write(args.report)
         except OSError as exc:
             writes.append(exc)
 
