@@ -2,7 +2,15 @@
 
 Exit status: 0 done (with ``--check``: already formatted); 1 ``--check`` found
 files to reformat (as black does); 2 bad input (unreadable, not UTF-8, syntax
-errors: printed as ``check`` prints them, the file untouched).
+errors, a file with no ``scene`` line as ``check`` says, a read-only file: printed as ``check`` prints
+them, the file untouched); 4 a file could not be rewritten (its formatted text is left in a temporary copy,
+named in the message).
+
+A file keeps its identity: the formatted text is first written whole to a
+temporary copy (beside the file, or in the system's temporary folder when the
+file's folder is read-only), then the file itself is rewritten in place, with
+SIGINT and SIGTERM held until it is done (arms_bt/interrupts.py): its mode, its
+hard links and its inode stay, and a symlink is written through to its target.
 """
 
 from __future__ import annotations
@@ -13,11 +21,12 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
-from arms_bt.dsl.diagnostics import format_diagnostic
+from arms_bt import interrupts
+from arms_bt.dsl.diagnostics import Diagnostic, format_diagnostic
 from arms_bt.dsl.fmt import format_bytes
 from arms_bt.errors import InputError
 
-EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_OUTPUT = 0, 1, 2, 4
 
 
 def _fmt_paths(names: Sequence[str]) -> list[Path | None]:
@@ -52,12 +61,17 @@ def run_fmt(names: Sequence[str], check: bool) -> int:
                 print(f"arms-bt: cannot read {path}: {exc.strerror or exc}", file=sys.stderr)
                 worst, bad = EXIT_INPUT, bad + 1
                 continue
+        if path is not None and (why := _not_writable(path)) is not None and not check:
+            print(f"arms-bt: {shown}: {why}: not reformatted", file=sys.stderr)
+            worst, bad = max(worst, EXIT_INPUT), bad + 1
+            continue
         result = format_bytes(data, shown)
-        if result.formatted is None:
-            for d in result.diagnostics:
+        diagnostics = result.diagnostics if result.formatted is None else _no_scene(result.source, result.formatted, shown)
+        if diagnostics:
+            for d in diagnostics:
                 print(format_diagnostic(d, result.source), file=sys.stderr)
-            print(f"{shown}: not formatted: {len(result.diagnostics)} error(s)", file=sys.stderr)
-            worst, bad = EXIT_INPUT, bad + 1
+            print(f"{shown}: not formatted: {len(diagnostics)} error(s)", file=sys.stderr)
+            worst, bad = max(worst, EXIT_INPUT), bad + 1
             continue
         if path is None and not check:
             sys.stdout.buffer.write(result.data)
@@ -70,16 +84,12 @@ def run_fmt(names: Sequence[str], check: bool) -> int:
             print(f"would reformat {shown}", file=sys.stderr)
             worst = max(worst, EXIT_FAILED)
         elif path is not None:
-            # write beside the file, then rename over it: an interrupted write never leaves half a file
-            fd, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
             try:
-                with os.fdopen(fd, "wb") as out:
-                    out.write(result.data)
-                os.chmod(temp, path.stat().st_mode & 0o7777)
-                os.replace(temp, path)
-            except BaseException:
-                Path(temp).unlink(missing_ok=True)
-                raise
+                rewrite_in_place(path, result.data)
+            except OSError as exc:
+                print(f"arms-bt: {shown}: cannot rewrite: {exc}", file=sys.stderr)
+                worst, bad = max(worst, EXIT_OUTPUT), bad + 1
+                continue
             print(f"reformatted {shown}", file=sys.stderr)
     if paths == [None]:  # a filter: the text (or the exit status) says it all
         return worst
@@ -89,3 +99,61 @@ def run_fmt(names: Sequence[str], check: bool) -> int:
         parts.append(f"{bad} with errors")
     print(", ".join(parts), file=sys.stderr)
     return worst
+
+
+def _not_writable(path: Path) -> str | None:
+    """Why a file must not be rewritten (read-only, even for root), or None."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None  # reading it will say
+    if not st.st_mode & 0o222 or not os.access(path, os.W_OK):
+        return "the file is read-only"
+    return None
+
+
+def _no_scene(source: str, formatted: str, shown: str) -> tuple[Diagnostic, ...]:
+    """check's E004 for a file without a ``scene`` line (an empty file, say), so that fmt and check agree."""
+    if any(line.startswith("scene") for line in formatted.splitlines()):
+        return ()
+    from arms_bt.dsl.checker import check_source
+
+    return tuple(d for d in check_source(source, shown).diagnostics if d.code == "E004")
+
+
+def rewrite_in_place(path: Path, data: bytes) -> None:
+    """``data`` into the file ``path`` names (through symlinks), keeping its inode, mode and hard links.
+
+    A complete temporary copy is written and synced first; then the file is
+    rewritten in place with SIGINT and SIGTERM held. If the rewrite fails
+    half-way, the OSError names the copy that holds the whole text.
+    """
+    target = Path(os.path.realpath(path))
+    copy = _temporary_copy(target, data)
+    try:
+        with interrupts.deferred(), open(target, "r+b") as f:
+            f.write(data)
+            f.truncate()
+            f.flush()
+            os.fsync(f.fileno())
+    except OSError as exc:
+        raise OSError(f"{exc.strerror or exc}; the formatted text is whole in {copy}") from None
+    os.unlink(copy)
+
+
+def _temporary_copy(target: Path, data: bytes) -> str:
+    for folder in (target.parent, Path(tempfile.gettempdir())):
+        try:
+            fd, copy = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".fmt", dir=folder)
+        except OSError:
+            continue
+        try:
+            with os.fdopen(fd, "wb") as out:
+                out.write(data)
+                out.flush()
+                os.fsync(out.fileno())
+        except BaseException:
+            os.unlink(copy)
+            raise
+        return copy
+    raise OSError(f"no folder takes a temporary copy of {target}")

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
 from arms_bt.errors import ArmsBtError, InputError
+from arms_bt.observe.outputs import write_atomic
 
 if TYPE_CHECKING:
     import py_trees
@@ -86,19 +87,20 @@ def render(root: py_trees.behaviour.Behaviour, out: Path, *, collapse: bool = Fa
         notes.append(f"{len(unmatched)} report node(s) not in this tree: {shown}")
     text = graph.to_string()
     if suffix == ".dot":
-        out.write_text(text, encoding="utf-8")
+        write_atomic(out, text.encode("utf-8"))
         return RenderResult(out, "dot", "; ".join(notes) or None)
     dot = shutil.which("dot")
     if dot is None:
         beside = out.with_suffix(".dot")
-        beside.write_text(text, encoding="utf-8")
+        write_atomic(beside, text.encode("utf-8"))
         notes.insert(0, NO_DOT.format(dot=beside))
         return RenderResult(beside, "dot", "; ".join(notes))
     fmt = suffix[1:]
-    done = subprocess.run([dot, f"-T{fmt}", "-o", str(out)], input=text.encode("utf-8"), capture_output=True, check=False)
+    done = subprocess.run([dot, f"-T{fmt}"], input=text.encode("utf-8"), capture_output=True, check=False)
     if done.returncode != 0:
         message = done.stderr.decode("utf-8", "replace").strip().splitlines()
         raise ArmsBtError(f"Graphviz's dot failed on {out}: {message[0] if message else f'exit status {done.returncode}'}")
+    write_atomic(out, done.stdout)  # dot's picture whole or not at all, never half a file at OUT
     return RenderResult(out, fmt, "; ".join(notes) or None)
 
 

@@ -13,7 +13,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from arms_bt.errors import InputError
+from arms_bt.errors import InputError, OutputFailed
+from arms_bt.observe.outputs import check_outputs
 from arms_bt.observe.render import FORMATS, check_report
 
 
@@ -41,8 +42,7 @@ def run(args: argparse.Namespace) -> int:
     out: Path = args.output
     if out.suffix.lower() not in FORMATS:
         raise InputError(f"{out}: cannot render to {out.suffix or 'a file without a suffix'}; use .dot, .svg or .png")
-    if not out.parent.is_dir():
-        raise InputError(f"{out}: the folder {out.parent} does not exist")
+    check_outputs([("-o", out)], inputs=[args.file] + ([args.report] if args.report is not None else []))
     report = load_report(args.report) if args.report is not None else None
 
     from arms_bt.executive.tree import compile_task
@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = render(root, out, collapse=args.collapse, report=report)
     except OSError as exc:
-        raise InputError(f"{out}: cannot write: {exc.strerror or exc}") from exc
+        raise OutputFailed(f"{out}: cannot write: {exc.strerror or exc}") from exc
     print(f"wrote {result.path}")
     if result.note:
         print(f"arms-bt: note: {result.note}", file=sys.stderr)
