@@ -152,7 +152,7 @@ def _check(files: Sequence[Path], fmt: str) -> int:
 
 def _read(path: Path) -> str:
     try:
-        return path.read_text(encoding="utf-8", errors="replace")
+        return path.read_bytes().decode("utf-8", errors="backslashreplace")
     except OSError:
         return ""
 

@@ -409,7 +409,7 @@ def decode_source(data: bytes, path: Path | str) -> tuple[str, Diagnostic | None
         span = index.span(len(good), len(good) + 1)
         message = f"the file is not UTF-8: byte 0x{body[exc.start]:02x} at offset {exc.start + bom} cannot be decoded"
         diag = Diagnostic(str(path), span, "error", "E050", message, "save the file as UTF-8")
-        return body.decode("utf-8", errors="replace"), diag
+        return body.decode("utf-8", errors="backslashreplace"), diag  # bad bytes shown as \xNN
 
 
 def check_bytes(data: bytes, path: Path | str = "<string>") -> CheckResult:

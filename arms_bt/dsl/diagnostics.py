@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import bisect
 import difflib
+import functools
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -89,21 +91,35 @@ def to_json(d: Diagnostic) -> dict[str, Any]:
     }
 
 
+# control characters (tab aside), C1 controls, line/paragraph separators, bidirectional overrides, U+FFFD
+_UNSAFE = re.compile("[\x00-\x08\x0a-\x1f\x7f-\x9f\u2028\u2029\u200e\u200f\u202a-\u202e\u2066-\u2069\ufeff\ufffd]")
+
+
+def escaped(text: str) -> str:
+    """``text`` safe for a terminal: every control or invisible-direction character as ``\\xNN`` or ``\\uNNNN``."""
+    return _UNSAFE.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), text)
+
+
+@functools.lru_cache(maxsize=4)
+def _lines(source: str) -> list[str]:
+    return source.split("\n")
+
+
 def format_diagnostic(d: Diagnostic, source: str) -> str:
-    """``path:line:col: error[CODE]: message``, the source line, a caret line, a hint."""
-    head = f"{d.path}:{d.span.line}:{d.span.column}: {d.severity}[{d.code}]: {d.message}"
-    lines = source.split("\n")
+    """``path:line:col: error[CODE]: message``, the source line, a caret line, a hint; control characters escaped."""
+    head = escaped(f"{d.path}:{d.span.line}:{d.span.column}: {d.severity}[{d.code}]: {d.message}")
+    lines = _lines(source)
     out = [head]
     if 1 <= d.span.line <= len(lines):
         text = lines[d.span.line - 1].rstrip("\r")
         start = min(max(d.span.column - 1, 0), len(text))
         end = d.span.end_column - 1 if d.span.end_line == d.span.line else len(text)
         end = max(min(end, len(text)), start + 1)
-        pad = "".join("\t" if c == "\t" else " " for c in text[:start])
-        out.append(text)
-        out.append(pad + "^" * (end - start))
+        pad = "".join("\t" if c == "\t" else " " * len(escaped(c)) for c in text[:start])
+        out.append(escaped(text))
+        out.append(pad + "^" * max(len(escaped(text[start:end])), 1))
     if d.hint:
-        out.append(f"hint: {d.hint}")
+        out.append(escaped(f"hint: {d.hint}"))
     return "\n".join(out)
 
 
@@ -132,7 +148,12 @@ class LineIndex:
 
     def __init__(self, source: str) -> None:
         self.source = source
-        self._starts = [0] + [i + 1 for i, c in enumerate(source) if c == "\n"]
+        starts, find = [0], source.find
+        i = find("\n")
+        while i >= 0:  # str.find, not a Python loop over every character: a 5 MB file costs milliseconds
+            starts.append(i + 1)
+            i = find("\n", i + 1)
+        self._starts = starts
 
     def position(self, offset: int) -> tuple[int, int]:
         offset = min(max(offset, 0), len(self.source))

@@ -34,6 +34,7 @@ __all__ = ["ParseResult", "get_parser", "lex_all", "parse", "parse_source"]
 _LOOKAHEAD = 6
 _QUIET_AFTER_ERROR = 3
 _MAX_SYNTAX_ERRORS = 100
+_MAX_RECOVERIES = 200  # repairs tried, reported or quiet: bounds the cost of a file of garbage (issue 11)
 
 
 @functools.lru_cache(maxsize=1)
@@ -177,6 +178,7 @@ class _Recovering:
         self.diags: list[Diagnostic] = []
         self.repairs: list[int] = []
         self.count = 0
+        self.recoveries = 0
         self.last_error = -_QUIET_AFTER_ERROR - 1
         self.last_score = 0
         self.last_yielded: int | None = None
@@ -270,8 +272,21 @@ class _Recovering:
             for t in self._terminals(after):
                 yield [self._token(first, token), self._token(t, token), token], 0
 
+    def _too_many(self, at: Token | int) -> None:
+        """Stop after ``_MAX_RECOVERIES`` repairs: the rest of the file is garbage as far as a parser can tell."""
+        self.recoveries += 1
+        if self.recoveries <= _MAX_RECOVERIES:
+            return
+        pos = at if isinstance(at, int) else (at.start_pos or 0)
+        self.diags.append(Diagnostic(
+            self.path, self.index.span(pos, min(pos + 1, len(self.source))), "error", "E001",
+            f"too many syntax errors (parsing gave up after {_MAX_RECOVERIES} repairs); the rest of the file is not checked",
+        ))
+        raise _TooMany
+
     def _recover_token(self, ip: InteractiveParser, error: UnexpectedToken) -> None:
         token = error.token
+        self._too_many(token)
         if token.start_pos != self.last_yielded:
             self.count += 1
             self.history = [*self.history[-7:], token]
@@ -320,6 +335,7 @@ class _Recovering:
 
     def _recover_chars(self, ip: InteractiveParser, error: UnexpectedCharacters) -> None:
         pos = error.pos_in_stream or 0
+        self._too_many(pos)
         last = self.diags[-1] if self.diags else None
         merge = last is not None and last.code == "E001" and last.span.end == pos
         if last is not None and merge and last.message.startswith("unexpected character"):

@@ -159,3 +159,15 @@ def test_fmt_check_of_an_empty_file_agrees_with_check(tmp_path):
     checked, formatted = arms_bt("check", str(f)), arms_bt("fmt", "--check", str(f))
     assert checked.returncode == formatted.returncode == 2
     assert "E004" in checked.stderr and "E004" in formatted.stderr
+
+
+@pytest.mark.skipif(bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")),
+                    reason="needs a machine where the viewer cannot start (no display)")
+def test_spawn_without_a_display_says_so_keeps_the_report_and_exits_normally(tmp_path):
+    report = tmp_path / "r.json"
+    start = time.monotonic()
+    done = arms_bt("run", str(TASK), "--spawn", "--report", str(report))
+    assert done.returncode == 0, done.stderr[-500:]
+    assert "the rerun viewer did not start" in done.stderr and "ran pick_place" in done.stdout
+    assert read_report(report)["status"] == "success"
+    assert time.monotonic() - start < 60  # rerun waits ~11 s for a viewer to bind, then the flushes have deadlines

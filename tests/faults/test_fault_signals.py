@@ -11,8 +11,7 @@ import signal
 import time
 from concurrent.futures import ThreadPoolExecutor
 
-from faults_support import PHASES, STATUS_OF_EXIT, TASK, Instant, instants, launch, read_report, rrd_last_time, \
-    rrd_verify, signal_run, wait_for_phase
+from faults_support import PHASES, STATUS_OF_EXIT, TASK, Instant, instants, launch, read_report, rrd_last_time, rrd_verify, signal_run, wait_for_phase
 
 N_INSTANTS = max(8, int(os.environ.get("ARMS_BT_FAULTS", "8")))
 
