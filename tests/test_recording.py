@@ -71,9 +71,11 @@ def test_ctrl_c_in_a_real_run_leaves_report_and_recording(tmp_path):
     proc = subprocess.Popen([sys.executable, "-m", "arms_bt.cli", "run", str(TASK), "--realtime", "--rerun", str(rrd),
                              "--report", str(report)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
-    while not rrd.exists() and time.monotonic() < deadline:  # the recording starts with verification
-        time.sleep(0.1)
-    time.sleep(3.5)  # past verification (about 0.5 s), well before the end of 7.5 s of real-time execution
+    while time.monotonic() < deadline and proc.poll() is None:  # the report says when execution begins
+        if report.exists() and '"phase": "execution"' in report.read_text():
+            break
+        time.sleep(0.05)
+    time.sleep(3.0)  # well before the end of 7.5 s of real-time execution
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err

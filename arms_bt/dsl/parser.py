@@ -12,13 +12,15 @@ Python stack.
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import gc
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from lark import Lark, Token, Transformer_NonRecursive, Tree, v_args
+from lark import Lark, Token, Transformer_NonRecursive, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.lexer import LexerThread
 from lark.parsers.lalr_interactive_parser import InteractiveParser
@@ -71,9 +73,20 @@ def _split_number(raw: str) -> tuple[int | float, str | None]:
     return value, unit
 
 
-@v_args(meta=True)
 class _ToAst(Transformer_NonRecursive):  # type: ignore[type-arg]
-    """Parse tree to AST dataclasses, bottom-up and without recursion."""
+    """Parse tree to AST dataclasses, bottom-up and without recursion.
+
+    Each method takes ``(meta, children)`` as ``v_args(meta=True)`` would pass
+    them, but called directly: lark's v_args builds a wrapper per node visited
+    (a tenth of a 10,000-line file's parse).
+    """
+
+    def _call_userfunc(self, tree: Tree[Token], new_children: list[Any] | None = None) -> Any:
+        children = new_children if new_children is not None else tree.children
+        f = getattr(self, tree.data, None)
+        if f is None:
+            return self.__default__(tree.data, children, tree.meta)
+        return f(tree.meta, children)
 
     def name(self, meta: Any, children: list[Token]) -> a.Name:
         return a.Name(str(children[0]), _span(children[0]))
@@ -389,12 +402,26 @@ def parse_source(source: str, path: Path | str = "<string>") -> ParseResult:
     index = LineIndex(source)
     braces: BraceScan = scan_braces(source, shown, index)
     recovering = _Recovering(source, shown, index, braces.stray)
-    tree = recovering.run()
-    items = _ToAst().transform(tree) if tree is not None else []
+    with _no_cyclic_gc():
+        tree = recovering.run()
+        items = _ToAst().transform(tree) if tree is not None else []
     end = len(source) if recovering.eof_wants_brace else -1
     errors = [d for d in recovering.diags if not _explained(d, braces, end)]
     diags = sort_diagnostics([*braces.diagnostics, *errors])
     return ParseResult(_program(items, source, path), diags, tuple(recovering.repairs))
+
+
+@contextlib.contextmanager
+def _no_cyclic_gc() -> Iterator[None]:
+    """Python's cycle collector off while the parse builds its (acyclic) trees: its full passes over the growing heap
+    made a long file's parse grow faster than its length (10,000 lines: 1.7 s with it, 1.0 s without)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def _explained(d: Diagnostic, braces: BraceScan, end: int) -> bool:

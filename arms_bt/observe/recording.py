@@ -22,6 +22,7 @@ reported once and the run goes on without waiting for it.
 
 from __future__ import annotations
 
+import os
 import socket
 import sys
 from collections.abc import Callable
@@ -68,10 +69,12 @@ class Recorder:
         self.rec = rr.RecordingStream("arms-bt", recording_id=name)
         self.viewer_problem: str | None = None  # why the viewer (--spawn) did not take the recording, if so
         self._spawned = spawn
-        if spawn:
-            self.rec.spawn(port=VIEWER_PORT)
+        if spawn and not _has_display():
+            self._viewer_gone("the rerun viewer cannot start: no display (DISPLAY and WAYLAND_DISPLAY are unset)")
+        elif spawn:
+            self.rec.spawn(port=VIEWER_PORT)  # rerun waits up to about 10 s for the viewer to listen
             if not _listening(VIEWER_PORT):
-                self._viewer_gone("the rerun viewer did not start (no display?)")
+                self._viewer_gone("the rerun viewer did not start")
         elif path is not None:
             self.rec.save(str(path))
         self.rec.send_blueprint(blueprint())
@@ -213,6 +216,11 @@ class Recorder:
         """Flush (with a deadline) and close: the file gets its footer."""
         self.sync()
         self.rec.disconnect()
+
+
+def _has_display() -> bool:
+    """Whether a window can open here (on Linux, an X11 or Wayland display is set; elsewhere assumed)."""
+    return not sys.platform.startswith("linux") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def _listening(port: int) -> bool:

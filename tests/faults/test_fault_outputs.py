@@ -168,6 +168,6 @@ def test_spawn_without_a_display_says_so_keeps_the_report_and_exits_normally(tmp
     start = time.monotonic()
     done = arms_bt("run", str(TASK), "--spawn", "--report", str(report))
     assert done.returncode == 0, done.stderr[-500:]
-    assert "the rerun viewer did not start" in done.stderr and "ran pick_place" in done.stdout
+    assert "the rerun viewer cannot start: no display" in done.stderr and "ran pick_place" in done.stdout
     assert read_report(report)["status"] == "success"
-    assert time.monotonic() - start < 60  # rerun waits ~11 s for a viewer to bind, then the flushes have deadlines
+    assert time.monotonic() - start < 60  # the run's own time: no wait for a viewer, no flush without a deadline

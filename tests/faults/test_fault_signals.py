@@ -48,7 +48,15 @@ def test_seeded_signal_instants_exit_128_plus_signal_with_an_agreeing_report_and
     assert not problems, f"{len(problems)} of {len(cases)} instants wrong:\n" + "\n".join(problems)
 
 
-def test_interrupted_execution_reports_what_ran_and_terminates_the_running_node(tmp_path):
+def test_a_second_signal_during_clean_up_ends_the_process_within_a_second(tmp_path):
+    """SIGINT 1 s into real-time execution, then SIGTERM 10 ms later: out within a second, status 130, report agreeing."""
+    out = signal_run(tmp_path, Instant("execution", 1.0, signal.SIGINT, realtime=True), second=(signal.SIGTERM, 0.01))
+    assert out.returncode == 130  # the first signal's status
+    assert out.exited_after < 1.0
+    assert out.report is not None and out.report["status"] == "interrupted"
+
+
+def test_interrupted_execution_reports_what_ran_and_terminates_each_running_node_once(tmp_path):
     out = signal_run(tmp_path, Instant("execution", 1.5, signal.SIGINT, realtime=True))
     assert out.returncode == 130
     r = out.report
@@ -57,13 +65,7 @@ def test_interrupted_execution_reports_what_ran_and_terminates_the_running_node(
     stopped = [e for e in r["events"] if e["message"] == "INVALID: interrupted while running"]
     assert stopped and len({e["node"] for e in stopped}) == len(stopped)  # each running node terminated once
     assert "interrupted (SIGINT) in phase execution; the arms hold" in out.stderr
-
-
-def test_a_second_signal_during_clean_up_ends_the_process_within_a_second(tmp_path):
-    out = signal_run(tmp_path, Instant("execution", 1.0, signal.SIGINT, realtime=True), second=(signal.SIGTERM, 0.01))
-    assert out.returncode == 130  # the first signal's status
-    assert out.exited_after < 1.0
-    assert out.report is not None and out.report["status"] == "interrupted"
+    assert rrd_verify(tmp_path / "r.rrd").returncode == 0
 
 
 def test_sigkill_leaves_a_recording_readable_to_within_a_second_of_the_kill(tmp_path):
