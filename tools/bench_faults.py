@@ -6,6 +6,8 @@
   time of ``arms-bt check`` as a new process (target < 2 s);
 - a valid 10,000-line task file (the 200-line file of tools/bench_dsl.py,
   its tasks repeated under new names): the same (target < 1 s);
+- a valid file of one task with 10,000 ``beh`` lines (as in
+  tests/dsl/test_limits.py): the same;
 - beside each, the baseline of the same run: ``arms-bt check`` of the
   3-line tasks/pick_place.task (the process start and imports alone), and the
   ratio.
@@ -32,7 +34,7 @@ sys.path.insert(0, str(ROOT / "tools"))
 
 from bench_dsl import two_hundred_lines  # noqa: E402
 
-TARGETS = {"base64_5mb": 2.0, "valid_10k_lines": 1.0}
+TARGETS = {"base64_5mb": 2.0, "valid_10k_lines": 1.0, "one_task_10k_behs": 1.0}
 
 
 def base64_text(size: int = 5 * 1024 * 1024, seed: int = 11) -> bytes:
@@ -54,6 +56,12 @@ def valid_lines(n: int = 10_000) -> str:
     while len(out) < n:
         out.append("# padding")
     return "\n".join(out) + "\n"
+
+
+def one_task(n: int = 10_000) -> str:
+    """A valid file of one task with ``n`` beh lines (tests/dsl/test_limits.py's ten thousand lines)."""
+    body = "".join(f"    beh place(block, tray) arm right with timeout={i % 9 + 1}s\n" for i in range(n))
+    return 'scene "tabletop"\ntask t {\n' + body + "}\n"
 
 
 def check_seconds(path: Path, repeat: int) -> tuple[float, float, int]:
@@ -78,10 +86,12 @@ def main() -> None:
         garbage, valid = Path(tmp) / "garbage.task", Path(tmp) / "valid.task"
         garbage.write_bytes(base64_text())
         valid.write_text(valid_lines())
+        flat = Path(tmp) / "flat.task"
+        flat.write_text(one_task())
         base, base_cpu, _ = check_seconds(ROOT / "tasks" / "pick_place.task", args.repeat)
         print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (wall times grow with it, CPU times less)")
         print(f"baseline: arms-bt check tasks/pick_place.task: {base:.2f} s wall, {base_cpu:.2f} s CPU")
-        for name, path in (("base64_5mb", garbage), ("valid_10k_lines", valid)):
+        for name, path in (("base64_5mb", garbage), ("valid_10k_lines", valid), ("one_task_10k_behs", flat)):
             seconds, cpu, code = check_seconds(path, args.repeat)
             size = path.stat().st_size
             print(f"{name}: arms-bt check of {size:,} bytes: {seconds:.2f} s wall, {cpu:.2f} s CPU (exit {code}); "
