@@ -14,7 +14,7 @@ from py_trees.common import Status
 
 from arms_bt.dsl.checker import check_file
 from arms_bt.executive import leaves
-from arms_bt.executive.execute import interrupt
+from arms_bt.executive.execute import stop_tree
 from arms_bt.executive.tree import compile_task
 from arms_bt.manipulation.behaviour import Outcome
 from arms_bt.reasons import Reason
@@ -45,6 +45,8 @@ class _Script:
     def hold(self) -> None:
         self.held += 1
 
+    def log(self, *_: object) -> None: ...
+
     def motion_failed(self, *_: object) -> None: ...
 
     def conclude(self, *_: object) -> None: ...
@@ -74,7 +76,7 @@ def test_an_interrupt_at_any_tick_terminates_each_running_node_once(name, at, dr
         calls: Counter[int] = Counter()
         for n in nodes:
             n.terminate = (lambda node: lambda status: (calls.update([id(node)]), type(node).terminate(node, status)))(n)
-        interrupt(root, script)
+        stop_tree(root, script)  # what an interrupt (SIGINT, SIGTERM) does to a ticking tree
     assert all(n.status == Status.INVALID for n in nodes)
     assert all(calls[i] == 1 for i in running), "a running node was not terminated exactly once"
     assert script.held >= 1

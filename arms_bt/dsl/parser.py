@@ -17,7 +17,9 @@ and Python version and kept in the cache folder (``$ARMS_BT_CACHE``, else
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import gc
 import hashlib
 import os
 import sys
@@ -27,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import lark
-from lark import Lark, Token, Transformer_NonRecursive, Tree, v_args
+from lark import Lark, Token, Transformer_NonRecursive, Tree
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.lexer import LexerThread
 from lark.parsers.lalr_interactive_parser import InteractiveParser
@@ -43,6 +45,7 @@ __all__ = ["ParseResult", "get_parser", "lex_all", "parse", "parse_source"]
 _LOOKAHEAD = 6
 _QUIET_AFTER_ERROR = 3
 _MAX_SYNTAX_ERRORS = 100
+_MAX_RECOVERIES = 200  # repairs tried, reported or quiet: bounds the cost of a file of garbage (issue 11)
 
 
 _GRAMMAR = Path(__file__).with_name("task.lark")
@@ -105,9 +108,20 @@ def _split_number(raw: str) -> tuple[int | float, str | None]:
     return value, unit
 
 
-@v_args(meta=True)
 class _ToAst(Transformer_NonRecursive):  # type: ignore[type-arg]
-    """Parse tree to AST dataclasses, bottom-up and without recursion."""
+    """Parse tree to AST dataclasses, bottom-up and without recursion.
+
+    Each method takes ``(meta, children)`` as ``v_args(meta=True)`` would pass
+    them, but called directly: lark's v_args builds a wrapper per node visited
+    (a tenth of a 10,000-line file's parse).
+    """
+
+    def _call_userfunc(self, tree: Tree[Token], new_children: list[Any] | None = None) -> Any:
+        children = new_children if new_children is not None else tree.children
+        f = getattr(self, tree.data, None)
+        if f is None:
+            return self.__default__(tree.data, children, tree.meta)
+        return f(tree.meta, children)
 
     def name(self, meta: Any, children: list[Token]) -> a.Name:
         return a.Name(str(children[0]), _span(children[0]))
@@ -212,6 +226,7 @@ class _Recovering:
         self.diags: list[Diagnostic] = []
         self.repairs: list[int] = []
         self.count = 0
+        self.recoveries = 0
         self.last_error = -_QUIET_AFTER_ERROR - 1
         self.last_score = 0
         self.last_yielded: int | None = None
@@ -305,8 +320,21 @@ class _Recovering:
             for t in self._terminals(after):
                 yield [self._token(first, token), self._token(t, token), token], 0
 
+    def _too_many(self, at: Token | int) -> None:
+        """Stop after ``_MAX_RECOVERIES`` repairs: the rest of the file is garbage as far as a parser can tell."""
+        self.recoveries += 1
+        if self.recoveries <= _MAX_RECOVERIES:
+            return
+        pos = at if isinstance(at, int) else (at.start_pos or 0)
+        self.diags.append(Diagnostic(
+            self.path, self.index.span(pos, min(pos + 1, len(self.source))), "error", "E001",
+            f"too many syntax errors (parsing gave up after {_MAX_RECOVERIES} repairs); the rest of the file is not checked",
+        ))
+        raise _TooMany
+
     def _recover_token(self, ip: InteractiveParser, error: UnexpectedToken) -> None:
         token = error.token
+        self._too_many(token)
         if token.start_pos != self.last_yielded:
             self.count += 1
             self.history = [*self.history[-7:], token]
@@ -355,6 +383,7 @@ class _Recovering:
 
     def _recover_chars(self, ip: InteractiveParser, error: UnexpectedCharacters) -> None:
         pos = error.pos_in_stream or 0
+        self._too_many(pos)
         last = self.diags[-1] if self.diags else None
         merge = last is not None and last.code == "E001" and last.span.end == pos
         if last is not None and merge and last.message.startswith("unexpected character"):
@@ -408,12 +437,26 @@ def parse_source(source: str, path: Path | str = "<string>") -> ParseResult:
     index = LineIndex(source)
     braces: BraceScan = scan_braces(source, shown, index)
     recovering = _Recovering(source, shown, index, braces.stray)
-    tree = recovering.run()
-    items = _ToAst().transform(tree) if tree is not None else []
+    with _no_cyclic_gc():
+        tree = recovering.run()
+        items = _ToAst().transform(tree) if tree is not None else []
     end = len(source) if recovering.eof_wants_brace else -1
     errors = [d for d in recovering.diags if not _explained(d, braces, end)]
     diags = sort_diagnostics([*braces.diagnostics, *errors])
     return ParseResult(_program(items, source, path), diags, tuple(recovering.repairs))
+
+
+@contextlib.contextmanager
+def _no_cyclic_gc() -> Iterator[None]:
+    """Python's cycle collector off while the parse builds its (acyclic) trees: its full passes over the growing heap
+    made a long file's parse grow faster than its length (10,000 lines: 1.7 s with it, 1.0 s without)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def _explained(d: Diagnostic, braces: BraceScan, end: int) -> bool:

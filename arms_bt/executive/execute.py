@@ -287,12 +287,6 @@ def _linked_member(beh: BehSeq) -> tuple[LinkedSeq | None, int]:
     return None, 0
 
 
-def interrupt(root: py_trees.behaviour.Behaviour, executor: Executor) -> None:
-    """Stop the tree where it is: every running node is terminated exactly once (its motion let go), the arms hold."""
-    root.stop(Status.INVALID)
-    executor.hold()
-
-
 def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_ticks: int = 100_000) -> Status:
     """Tick until the root finishes; status changes go to the executor's event log."""
     tree = py_trees.trees.BehaviourTree(root)
@@ -312,8 +306,22 @@ def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_tick
                 if node.status != Status.INVALID:
                     executor.log(node_id, f"{node.status.value}" + (f": {node.feedback_message}" if node.feedback_message else ""))
 
-    for _ in range(max_ticks):
-        tree.tick(post_tick_handler=record)
-        if root.status in (Status.SUCCESS, Status.FAILURE):
-            break
+    try:
+        for _ in range(max_ticks):
+            tree.tick(post_tick_handler=record)
+            if root.status in (Status.SUCCESS, Status.FAILURE):
+                break
+    except BaseException:  # an interrupt (SIGINT, SIGTERM) or a bug: stop the tree, then let it through
+        stop_tree(root, executor)
+        raise
     return root.status
+
+
+def stop_tree(root: py_trees.behaviour.Behaviour, executor: Executor) -> None:
+    """Terminate every node that is running, once each (py_trees' stop), hold the arms, log what was stopped."""
+    running = [node_path(n) for n in root.iterate() if n.status == Status.RUNNING]
+    executor.hold()
+    root.stop(Status.INVALID)
+    executor.hold()
+    for node_id in running:
+        executor.log(node_id, "INVALID: interrupted while running")
