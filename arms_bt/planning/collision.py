@@ -22,6 +22,7 @@ geoms move with the hand's site.
 from __future__ import annotations
 
 import weakref
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import coal
@@ -115,10 +116,10 @@ class _Layout:
     Built once per (scene, arm, left-out geoms, held geoms) and shared by the checkers built from it.
     """
 
-    def __init__(self, scene: SceneModel, arm: str, ignored: frozenset[int], held_geoms: tuple[int, ...]) -> None:
+    def __init__(self, scene: SceneModel, arms: tuple[str, ...], ignored: frozenset[int], held: tuple[tuple[int, ...], ...]) -> None:
         m = scene.model
-        info = scene.arms[arm]
-        planned = [int(a) for a in info.qpos_adr]  # state index i drives qpos[planned[i]]
+        infos = [scene.arms[a] for a in arms]
+        planned = [int(a) for info in infos for a in info.qpos_adr]  # state index i drives qpos[planned[i]]
         self.dof = len(planned)
         self._moving_bodies(m, planned)
         moving = set(self.bodies)
@@ -144,22 +145,26 @@ class _Layout:
             geom_f.append(_row(_geom_local(m, g)) + [float(m.geom_rbound[g])])
             geom_i.append([self.row_of[int(m.geom_bodyid[g])], sum(len(x) for x in spheres), len(sph)])
             spheres.append(sph)
-        self.site_row = self.row_of[int(m.site_bodyid[info.site_id])]
-        for g in held_geoms:  # their body-relative poses come with each checker's held transform
+        self.site_rows = [self.row_of[int(m.site_bodyid[info.site_id])] for info in infos]
+        self.site_row = self.site_rows[0]
+        held_geoms = [g for geoms in held for g in geoms]
+        holder = [k for k, geoms in enumerate(held) for _ in geoms]  # which planned arm holds each held geom
+        for g, k in zip(held_geoms, holder):  # their body-relative poses come with each checker's held transform
             sph = fit_spheres(int(m.geom_type[g]), m.geom_size[g])
-            geom_i.append([self.site_row, sum(len(x) for x in spheres), len(sph)])
+            geom_i.append([self.site_rows[k], sum(len(x) for x in spheres), len(sph)])
             spheres.append(sph)
         self.arm_geom_f = np.array(geom_f, dtype=float).reshape(-1, 13)
         self.geom_i = np.array(geom_i, dtype=np.int64).reshape(-1, 3)
         self.sph = np.concatenate(spheres) if spheres else np.zeros((0, 5))
-        movers = arm_geoms + list(held_geoms)
+        movers = arm_geoms + held_geoms
         n_arm = len(arm_geoms)
         pairs: list[tuple[int, int]] = []  # kernel encoding: (mover, static row) or (mover, -other mover - 1)
         for i, a in enumerate(arm_geoms):
             pairs += [(i, -j - 1) for j in range(i + 1, n_arm) if checked(a, arm_geoms[j])]
-        for i, a in enumerate(arm_geoms):
-            if a not in info.hand_geoms:  # the hand touches what it holds
-                pairs += [(i, -(n_arm + k) - 1) for k in range(len(held_geoms))]
+        for i, a in enumerate(arm_geoms):  # the hand touches what it holds
+            pairs += [(i, -(n_arm + k) - 1) for k in range(len(held_geoms)) if a not in infos[holder[k]].hand_geoms]
+        for k in range(len(held_geoms)):  # what one arm holds against what the other holds
+            pairs += [(n_arm + k, -(n_arm + j) - 1) for j in range(k + 1, len(held_geoms)) if holder[j] != holder[k]]
         for i, a in enumerate(movers):
             pairs += [(i, j) for j, b in enumerate(static) if i >= n_arm or checked(a, b)]
         self.pairs, self.movers, self.static, self.n_arm = pairs, movers, static, n_arm
@@ -212,11 +217,11 @@ class _Layout:
 _layouts: weakref.WeakKeyDictionary[SceneModel, dict[tuple[object, ...], _Layout]] = weakref.WeakKeyDictionary()
 
 
-def _layout(scene: SceneModel, arm: str, ignored: frozenset[int], held_geoms: tuple[int, ...]) -> _Layout:
+def _layout(scene: SceneModel, arms: tuple[str, ...], ignored: frozenset[int], held: tuple[tuple[int, ...], ...]) -> _Layout:
     cache = _layouts.setdefault(scene, {})
-    key = (arm, ignored, held_geoms)
+    key = (arms, ignored, held)
     if key not in cache:
-        cache[key] = _Layout(scene, arm, ignored, held_geoms)
+        cache[key] = _Layout(scene, arms, ignored, held)
     return cache[key]
 
 
@@ -234,13 +239,20 @@ class ArmCollisionChecker:
         held: Held | None = None, margin: float = PLANNING_MARGIN,
         ignore_objects: frozenset[str] = frozenset(),
     ) -> None:
+        self._build(scene, (arm,), qpos, (held,), margin, ignore_objects)
+
+    def _build(
+        self, scene: SceneModel, arms: tuple[str, ...], qpos: NDArray[np.float64],
+        held: tuple[Held | None, ...], margin: float, ignore_objects: frozenset[str],
+    ) -> None:
+        """The checker of the planned arms ``arms`` (state: their joints in that order), each holding held[k] or nothing."""
         m = scene.model
-        self.scene, self.arm, self.margin = scene, scene.arms[arm], margin
+        self.scene, self.arm, self.margin = scene, scene.arms[arms[0]], margin
         # a held object's collision shapes only: its visual-only geoms (contype and conaffinity 0) touch nothing
-        held_geoms = tuple(sorted(g for g in scene.objects[held.object].geoms
-                                  if scene.model.geom_contype[g] or scene.model.geom_conaffinity[g])) if held else ()
-        ignored = frozenset(held_geoms).union(*(scene.objects[n].geoms for n in ignore_objects))
-        self._layout = lay = _layout(scene, arm, ignored, held_geoms)
+        held_geoms = tuple(tuple(sorted(g for g in scene.objects[h.object].geoms
+                                        if m.geom_contype[g] or m.geom_conaffinity[g])) if h else () for h in held)
+        ignored = frozenset(g for geoms in held_geoms for g in geoms).union(*(scene.objects[n].geoms for n in ignore_objects))
+        self._layout = lay = _layout(scene, arms, ignored, held_geoms)
         d = lay.data  # the scene at qpos, read here only
         d.qpos[:] = qpos
         mujoco.mj_kinematics(m, d)
@@ -254,11 +266,13 @@ class ArmCollisionChecker:
             self._body_f[row, 18] = qpos[adr]
         self._body_i, self._geom_i, self._sph = lay.body_i, lay.geom_i, lay.sph
         held_rows = []
-        if held:
-            site = self.arm.site_id
+        for arm, h, geoms in zip(arms, held, held_geoms):
+            if h is None:
+                continue
+            site = scene.arms[arm].site_id
             T_body_site = np.linalg.inv(_pose(d, int(m.site_bodyid[site]), body=True)) @ _pose_site(d, site)
-            T_object_world = np.linalg.inv(_pose(d, scene.objects[held.object].body_id, body=True))
-            held_rows = [_row(T_body_site @ held.T_site_object @ T_object_world @ _pose(d, g)) + [float(m.geom_rbound[g])] for g in held_geoms]
+            T_object_world = np.linalg.inv(_pose(d, scene.objects[h.object].body_id, body=True))
+            held_rows += [_row(T_body_site @ h.T_site_object @ T_object_world @ _pose(d, g)) + [float(m.geom_rbound[g])] for g in geoms]
         self._geom_f = np.vstack([lay.arm_geom_f, np.array(held_rows, dtype=float).reshape(-1, 13)])
         static = lay.static
         stat_f = [[*d.geom_xpos[g], *d.geom_xmat[g], *m.geom_size[g], float(m.geom_rbound[g])] for g in static]
@@ -351,6 +365,25 @@ class ArmCollisionChecker:
             if status == HIT or not self._exact_clear():
                 return False, int(r) + 1
             start = r + 1
+
+
+class ArmsCollisionChecker(ArmCollisionChecker):
+    """Are several arms together collision-free at q (7 per arm, in the order of ``arms``)?
+
+    Checks each arm against itself, the arms against each other, each arm's
+    held object against the other arm, the other held object and the world,
+    and everything against the world fixed at ``qpos``; a hand is not checked
+    against what it holds itself.
+    """
+
+    def __init__(
+        self, scene: SceneModel, arms: tuple[str, ...], qpos: NDArray[np.float64],
+        held: Mapping[str, Held] | None = None, margin: float = PLANNING_MARGIN,
+        ignore_objects: frozenset[str] = frozenset(),
+    ) -> None:
+        held = held or {}
+        self.arms = tuple(arms)
+        self._build(scene, self.arms, qpos, tuple(held.get(a) for a in self.arms), margin, ignore_objects)
 
 
 def _pose_site(d: mujoco.MjData, site: int) -> Mat4:

@@ -11,12 +11,13 @@ and colliding states.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from arms_bt.planning.collision import Held
 from arms_bt.scene.model import SceneModel
 
 
@@ -102,3 +103,56 @@ def near_contact_states(label: Labeller, lower: NDArray[np.float64], upper: NDAr
         if dist is not None and abs(dist) <= band:
             out.append(q)
     return np.array(out)
+
+
+class ArmsReference:
+    """MuJoCo's check of several arms and what they hold: the penetrating geom pairs at a state (7 per arm).
+
+    A held object is placed where its hand carries it (T_world_site(q) T_site_object) before
+    MuJoCo's collision runs; its holder's hand geoms touching it are not counted.
+    """
+
+    def __init__(self, scene: SceneModel, qpos: NDArray[np.float64], arms: tuple[str, ...],
+                 held: Mapping[str, Held] | None = None) -> None:
+        self.scene, self.arms, self.held = scene, arms, dict(held or {})
+        self.m, self.d = scene.model, mujoco.MjData(scene.model)
+        self.d.qpos[:] = qpos
+        moving = set().union(*(scene.arms[a].geoms for a in arms))
+        self.skip: set[tuple[int, int]] = set()
+        for a, h in self.held.items():
+            obj = scene.objects[h.object]
+            if obj.qpos_adr is None:
+                raise ValueError(f"{h.object} is not movable")
+            moving |= obj.geoms
+            self.skip |= {(min(g, o), max(g, o)) for g in scene.arms[a].hand_geoms for o in obj.geoms}
+        self.mask = np.zeros(self.m.ngeom, dtype=bool)
+        self.mask[list(moving)] = True
+
+    def penetrating(self, q: NDArray[np.float64]) -> list[tuple[str, str, float]]:
+        """(geom, geom, distance [m]) of every contact with negative distance that involves a moving geom."""
+        m, d = self.m, self.d
+        for k, a in enumerate(self.arms):
+            d.qpos[self.scene.arms[a].qpos_adr] = q[7 * k:7 * k + 7]
+        if self.held:
+            mujoco.mj_kinematics(m, d)
+            for a, h in self.held.items():
+                site = self.scene.arms[a].site_id
+                T = np.eye(4)
+                T[:3, :3], T[:3, 3] = d.site_xmat[site].reshape(3, 3), d.site_xpos[site]
+                T = T @ h.T_site_object
+                adr = self.scene.objects[h.object].qpos_adr
+                assert adr is not None
+                quat = np.empty(4)
+                mujoco.mju_mat2Quat(quat, T[:3, :3].reshape(9))
+                d.qpos[adr:adr + 3], d.qpos[adr + 3:adr + 7] = T[:3, 3], quat
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_collision(m, d)
+        out = []
+        name = lambda g: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or str(g)  # noqa: E731
+        for k in range(d.ncon):
+            g1, g2 = int(d.contact.geom[k, 0]), int(d.contact.geom[k, 1])
+            dist = float(d.contact.dist[k])
+            if dist >= 0 or not (self.mask[g1] or self.mask[g2]) or (min(g1, g2), max(g1, g2)) in self.skip:
+                continue
+            out.append((name(g1), name(g2), dist))
+        return out
