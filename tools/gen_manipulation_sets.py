@@ -94,6 +94,28 @@ def box_grasps(half: np.ndarray) -> list[dict]:
     return out
 
 
+HANDOVER_POINTS = [(x, 0.0, z) for x in (0.48, 0.56) for z in (0.95, 1.05)]  # [m] in front of the torso, between the hands
+HANDOVER_APPROACH = 0.08  # [m] the receiving hand's pre-pose back along its approach
+HANDOVER_RETREAT = 0.10  # [m] each hand's retreat once the object changed hands
+
+
+def handover_set(half: np.ndarray) -> list[dict]:
+    """Two-hand set: where the object is handed over (T_world_object, upright, four yaws) and how the
+    receiving hand takes it there (``receiver``: T_object_site, one of the box grasps). Which pairs
+    suit the giving hand's grasp is decided when it is known (Gr)."""
+    out = []
+    for x, y, z in HANDOVER_POINTS:
+        for k in range(4):
+            yaw = k * np.pi / 2
+            c, s = np.cos(yaw), np.sin(yaw)
+            rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+            for g in box_grasps(half):
+                out.append({"id": f"at_{x:.2f}_{y:.2f}_{z:.2f}_yaw{k * 90}/{g['id']}", "rank": len(out),
+                            "T": T(rot, [x, y, z]), "receiver": g["T"],
+                            "approach": HANDOVER_APPROACH, "lift": HANDOVER_RETREAT})
+    return out
+
+
 def surface_grid(half_extent: np.ndarray, object_half_height: float, step: float) -> list[dict]:
     nx = int(half_extent[0] // step)
     ny = int(half_extent[1] // step)
@@ -119,6 +141,10 @@ def generate() -> dict[Path, str]:
     files[OUT / "block" / "power_grasp.json"] = {
         "object": "block", "behaviour": "power_grasp", "generator": "tools/gen_manipulation_sets.py",
         "candidates": box_grasps(half),
+    }
+    files[OUT / "block" / "handover.json"] = {
+        "object": "block", "behaviour": "handover", "generator": "tools/gen_manipulation_sets.py",
+        "candidates": handover_set(half),
     }
     floor, wall = m.geom("tray_floor"), m.geom("tray_wall_px")
     inner = floor.size[:2] - 2 * wall.size[0] - half[:2] - 0.01  # room for the block's centre

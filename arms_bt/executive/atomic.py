@@ -96,7 +96,11 @@ def generate_manipulation_set(
             reject(c.id, poses.pre, Rejection(Reason.IN_COLLISION, in_collision))
             continue
         cost = float(np.linalg.norm(pre.q - q_now))
-        members.append(Member(c.id, c.rank, arm, poses, qs[0], qs[1], qs[-1], cost, tuple(qs[2:-1])))
+        member = behaviour.resolve(ctx, world, Member(c.id, c.rank, arm, poses, qs[0], qs[1], qs[-1], cost, tuple(qs[2:-1])), objects, budget)
+        if isinstance(member, Rejection):  # what the behaviour needs beyond this arm (a second arm) failed
+            reject(c.id, poses.pre, member)
+            continue
+        members.append(member)
     key = (lambda m: (m.cost, m.rank)) if behaviour.rank_by_motion else (lambda m: (m.rank, m.cost))
     return ManipulationSetResult(tuple(sorted(members, key=key)), counts, tuple(rejected))
 

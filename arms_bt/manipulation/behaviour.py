@@ -36,6 +36,8 @@ if TYPE_CHECKING:
     from numpy.typing import NDArray
 
     from arms_bt.execution.sim import Simulation
+    from arms_bt.executive.budget import Budget
+    from arms_bt.executive.context import PlanningContext
     from arms_bt.manipulation import phases
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.manipulation.spec import BehaviourSpec
@@ -117,6 +119,12 @@ class Behaviour(ABC):
     @abstractmethod
     def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
         raise NotImplementedError
+
+    def resolve(self, ctx: PlanningContext, world: WorldState, member: Member, objects: tuple[str, ...],
+                budget: Budget) -> Member | Rejection:
+        """A member whose arm's poses passed IK and collision checks, completed with what the behaviour needs
+        beyond that arm (a second arm's poses and paths), or the reason it cannot be; by default as it is."""
+        return member
 
     def touches(self, objects: tuple[str, ...]) -> frozenset[str]:
         """Objects that the behaviour's own motion may touch (left out of its collision checks)."""

@@ -1,15 +1,265 @@
 """handover(OBJECT) arm GIVER with to=RECEIVER: pass the held object from one hand to the other.
 
-Known to the language (checked); it has no motion yet: both arms must be
-planned together, which is the two-arm planner's work.
+A candidate of the two-hand set (``models/manipulation/OBJECT/handover.json``)
+is where the object is handed over (T_world_object, in front of the torso)
+and how the receiving hand takes it there (``receiver``: T_object_site); the
+giving hand's pose follows from its grasp in Gr. Only receiving grasps whose
+closing direction is square to the giver's are offered (the other pairs put
+both pairs of pads on the same faces).
+
+The motion, from the giver's pre-pose (the hand-over pose drawn back 10 cm
+towards the giver's side, reached by PLAN ARM TO POSE):
+
+1. the receiving hand opens part way (its open fingers must clear the
+   giving hand's palm);
+2. both arms move together along one path of the two-arm planner (14 DOF,
+   collision-checked arm against arm, the held object against the other
+   arm): the giver to the hand-over pose, the receiver to its pre-pose;
+3. the receiver approaches and closes;
+4. the giver opens and retreats only once the receiver holds the object by
+   touch (both pads on it, MuJoCo's contacts); else it keeps it;
+5. the receiver retreats with the object.
+
+Gr moves from the giver to the receiver. The receiver is the scene's other
+arm (the language checks that ``to`` names an arm other than the giver; a
+scene with more than two arms would need the option passed down).
 """
 
 from __future__ import annotations
 
+import json
+from dataclasses import dataclass, fields
+from functools import lru_cache
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from arms_bt.lazy import lazy_module
+from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, held_by
 from arms_bt.manipulation.spec import BehaviourSpec, OptionSpec
+from arms_bt.reasons import Reason, Rejection
+
+if TYPE_CHECKING:
+    from numpy.typing import NDArray
+
+    from arms_bt.execution.sim import Simulation
+    from arms_bt.executive.budget import Budget
+    from arms_bt.executive.context import PlanningContext
+    from arms_bt.manipulation import phases, sets, two_arm_phases
+    from arms_bt.manipulation.sets import Candidate
+    from arms_bt.planning.timing import Trajectory
+    from arms_bt.scene import model
+    from arms_bt.scene.model import SceneModel
+    from arms_bt.world import pose, state
+    from arms_bt.world.pose import Mat4
+    from arms_bt.world.state import WorldState
+else:
+    phases = lazy_module("arms_bt.manipulation.phases")
+    sets = lazy_module("arms_bt.manipulation.sets")
+    two_arm_phases = lazy_module("arms_bt.manipulation.two_arm_phases")
+    model = lazy_module("arms_bt.scene.model")
+    pose = lazy_module("arms_bt.world.pose")
+    state = lazy_module("arms_bt.world.state")
 
 SPEC = BehaviourSpec(
     "handover", 1, 1, None, "handover", roles=("movable",),
     options=(OptionSpec("to", "arm", "the receiving arm", required=True),),
     doc="pass the held object from one hand to the other; both arms move",
 )
+
+GIVER_PRE = 0.10  # [m] the giver's pre-pose: the hand-over pose drawn back towards the giver's side
+GIVER_OPENS = 0.012  # [m] the giving hand opens this far past the object only (fully open it meets the receiving palm)
+RECEIVER_OPEN = 0.035  # [m] the receiving hand's finger travel on approach (fully open it meets the giving palm)
+IK_RESTARTS = 4
+RECEIVER_TRIES = 4  # IK solutions of the receiving arm tried for one candidate
+MAX_JUMP = 0.9  # [rad] as a behaviour's own Cartesian motion allows (executive.atomic)
+SQUARE = 0.2  # |cos| between the two hands' closing directions at most this
+
+
+@dataclass(frozen=True)
+class HandoverMember(Member):
+    """A hand-over candidate resolved for both arms: the giver's poses (Member's) and the receiver's."""
+
+    receiver: str = ""
+    giver_opens_to: float = 0.05  # [m] the giving hand's finger travel when it lets go
+    T_site_object: Mat4 | None = None  # the receiver's grasp, once it holds
+    T_receiver_after: Mat4 | None = None  # [the receiver's tool site once retreated]
+    q_receiver: tuple[NDArray[np.float64], ...] = ()  # the receiver's pre, contact and after joint values
+    meet: Trajectory | None = None  # both arms' path (M, 14): giver pre -> hand-over, receiver start -> its pre
+
+
+@lru_cache(maxsize=8)
+def _receiver_grasps(obj: str) -> dict[str, NDArray[np.float64]]:
+    from arms_bt.resources import manipulation_dir
+
+    data = json.loads((manipulation_dir() / obj / "handover.json").read_text())
+    return {c["id"]: np.array(c["receiver"], dtype=float) for c in data["candidates"]}
+
+
+def held_width(scene: SceneModel, obj: str, T_site_object: Mat4, fallback: float) -> float:
+    """Finger travel [m] at which a hand holding ``obj`` at T_site_object touches it: the object's half extent along
+    the closing direction (site y), from its box geoms at rest (W_model keeps a closed hand's travel at 0,
+    inside the object; the checks of two hands at one object need where the pads really are)."""
+    m = scene.model
+    body = scene.objects[obj].body_id
+    y = T_site_object[:3, :3].T[:, 1]  # the closing direction in the object's frame
+    half = 0.0
+    for g in scene.objects[obj].geoms:
+        if int(m.geom_type[g]) != int(mujoco.mjtGeom.mjGEOM_BOX) or int(m.geom_bodyid[g]) != body:
+            return fallback
+        R = np.empty(9)
+        mujoco.mju_quat2Mat(R, m.geom_quat[g])
+        u = R.reshape(3, 3).T @ y
+        half = max(half, float(np.abs(u) @ m.geom_size[g]) + abs(float(m.geom_pos[g] @ y)))
+    return min(half, model.GRIP_OPEN)
+
+
+def other_arm(scene: SceneModel, arm: str) -> str:
+    return next(a for a in scene.arms if a != arm)
+
+
+class Handover(Behaviour):
+    spec = SPEC
+    closes_hand = False  # the giver opens
+
+    def precondition(self, world: WorldState, arm: str, objects: tuple[str, ...]) -> Rejection | None:
+        return held_by(world, arm, objects[0])
+
+    def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
+        obj = objects[0]
+        everything = sets.load_set(obj, self.name).candidates
+        holder = world.holder_of(obj)
+        grasp = world.grasp_of(holder) if holder else None
+        if grasp is None:
+            return everything  # the precondition rejects them all
+        giver_closing = pose.inv(grasp.T_site_object)[:3, 1]  # in the object's frame
+        receiver = _receiver_grasps(obj)
+        return tuple(c for c in everything if abs(float(receiver[c.id][:3, 1] @ giver_closing)) <= SQUARE)
+
+    def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
+        grasp = world.grasp_of(arm)
+        assert grasp is not None and grasp.object == objects[0]  # the precondition
+        contact = c.T @ pose.inv(grasp.T_site_object)
+        away = scene.arm_base(arm) - scene.arm_base(other_arm(scene, arm))
+        away[2] = 0.0
+        away *= GIVER_PRE / max(float(np.linalg.norm(away)), 1e-9)
+        pre = pose.translation(*away) @ contact
+        return Poses(pre, contact, contact @ pose.translation(0.0, 0.0, -c.lift))
+
+    def resolve(self, ctx: PlanningContext, world: WorldState, member: Member, objects: tuple[str, ...],
+                budget: Budget) -> Member | Rejection:
+        """The receiver's poses and the path that brings both hands together, or why there are none."""
+        from arms_bt.executive.worlds import moved
+        from arms_bt.manipulation.phases import CONTROL_DT
+        from arms_bt.planning.collision import Held
+        from arms_bt.planning.dual_planner import TwoArmPlanner
+        from arms_bt.planning.timing import TimingError, time_path
+
+        scene, obj, giver = ctx.scene, objects[0], member.arm
+        receiver = other_arm(scene, giver)
+        grasp = world.grasp_of(giver)
+        assert grasp is not None
+        c = next(c for c in sets.load_set(obj, self.name).candidates if c.id == member.candidate)
+        T_object_site = _receiver_grasps(obj)[c.id]
+        T_contact = c.T @ T_object_site
+        T_pre = T_contact @ pose.translation(0.0, 0.0, -c.approach)
+        T_after = T_contact @ pose.translation(0.0, 0.0, -c.lift)
+        # the giving hand's pads where they are on the object, the receiving hand part way open
+        giver_width = held_width(scene, obj, grasp.T_site_object, world.grippers[giver])
+        opened = world.with_gripper(receiver, RECEIVER_OPEN).with_gripper(giver, giver_width)
+        qpos, ik = ctx.qpos(opened), ctx.ik[receiver]
+        at_pre = moved(ctx, opened, giver, member.q_pre)
+        planner = TwoArmPlanner(scene, (giver, receiver))
+        held = {giver: Held(obj, grasp.T_site_object)}
+        meeting = planner.checker(ctx.qpos(at_pre), held)
+        found: Rejection | list[NDArray[np.float64]] = Rejection(Reason.NO_IK, f"{receiver} hand at the hand-over")
+        info = scene.arms[receiver]
+        for attempt in range(RECEIVER_TRIES):  # IK knows no collisions: a solution through the torso is solved again
+            start = world.arms[receiver] if attempt == 0 else ctx.rng.uniform(info.lower, info.upper)
+            contact = ik.solve(T_contact, start, qpos, restarts=IK_RESTARTS, rng=ctx.rng)
+            budget.spend(ik_iterations=contact.work, ik_solves=1)
+            if not contact.success:
+                continue
+            qs = [contact.q]
+            for T in (T_pre, T_after):
+                r = ik.solve(T, contact.q, qpos)
+                budget.spend(ik_iterations=r.work, ik_solves=1)
+                if r.success and float(np.max(np.abs(r.q - contact.q))) <= MAX_JUMP:
+                    qs.append(r.q)
+            if len(qs) < 3:
+                found = Rejection(Reason.NO_IK, f"{receiver} hand's approach")
+                continue
+            ok = meeting.valid(planner.stack({giver: member.q_contact, receiver: qs[1]}))
+            budget.spend(checks=1)
+            if ok:
+                found = qs
+                break
+            found = Rejection(Reason.IN_COLLISION, "the two arms at the hand-over")
+        if isinstance(found, Rejection):
+            return found
+        q_contact, q_pre, q_after = found
+        # both arms together: the giver from its pre-pose to the hand-over, the receiver to its pre-pose
+        path = planner.plan(ctx.qpos(at_pre), {giver: member.q_pre, receiver: world.arms[receiver]},
+                            {giver: member.q_contact, receiver: q_pre}, held, checker=meeting,
+                            max_checks=budget.left, timeout=budget.wall_left)
+        budget.spend(checks=path.checks, rrt_queries=1)
+        if not path.solved:
+            reason = Reason.BUDGET if budget.exhausted else Reason.WALL_GUARD if budget.guard_fired else Reason.NO_PATH
+            return Rejection(reason, f"both arms to the hand-over: {path.reason}")
+        # the receiver's approach with open fingers, the giving hand still; the object itself is touched
+        met = moved(ctx, moved(ctx, at_pre, giver, member.q_contact), receiver, q_pre)
+        approach = ctx.checker(met, receiver, ignore=frozenset({obj}), margin=0.0)
+        # the giver's retreat with open fingers once the receiver holds; then the receiver's with the object
+        T_site_object = pose.inv(T_contact) @ c.T
+        taken = moved(ctx, met, receiver, q_contact).with_grasp(state.Grasp(receiver, obj, T_site_object))
+        taken = taken.with_gripper(receiver, held_width(scene, obj, T_site_object, model.GRIP_CLOSED))
+        taken = taken.with_gripper(giver, giver_width + GIVER_OPENS)
+        giver_leaves = ctx.checker(taken, giver, ignore=frozenset({obj}), margin=0.0)
+        receiver_leaves = ctx.checker(moved(ctx, taken, giver, member.q_after), receiver, margin=0.0)
+        checks = [(approach, q_pre, q_contact, "approach"), (giver_leaves, member.q_contact, member.q_after, "giver's retreat"),
+                  (receiver_leaves, q_contact, q_after, "retreat")]
+        for checker, a, b, what in checks:
+            ok = all(checker.valid(a + (b - a) * t) for t in np.linspace(0.0, 1.0, 9))
+            budget.spend(checks=checker.checks)
+            if not ok:
+                return Rejection(Reason.IN_COLLISION, f"{receiver} hand's {what}" if what != "giver's retreat" else what)
+        try:
+            timed = time_path(path.path, CONTROL_DT)
+        except TimingError as exc:
+            return Rejection(Reason.NO_PATH, f"both arms to the hand-over: {exc}")
+        base = {f.name: getattr(member, f.name) for f in fields(Member)}
+        return HandoverMember(**base, receiver=receiver, giver_opens_to=giver_width + GIVER_OPENS,
+                              T_site_object=T_site_object, T_receiver_after=T_after,
+                              q_receiver=(q_pre, q_contact, q_after), meet=timed)
+
+    def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
+        assert isinstance(member, HandoverMember) and member.meet is not None
+        receiver, (q_pre, q_contact, q_after) = member.receiver, member.q_receiver
+        return (
+            phases.HandAction(receiver, "grip", RECEIVER_OPEN, 0.3),
+            two_arm_phases.BothArmsMotion(member.arm, receiver, member.meet),
+            phases.ArmMotion.between(receiver, q_pre, q_contact),
+            phases.HandAction(receiver, "grip", model.GRIP_CLOSED),
+            two_arm_phases.ReleaseWhenHeld(member.arm, receiver, objects[0], member.giver_opens_to,
+                                           np.array([member.q_contact, member.q_after])),
+            phases.ArmMotion.between(receiver, q_contact, q_after),
+        )
+
+    def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
+        assert isinstance(member, HandoverMember) and member.T_site_object is not None and member.T_receiver_after is not None
+        obj = objects[0]
+        w = world.with_grasp(state.Grasp(member.receiver, obj, member.T_site_object))
+        return w.with_object(obj, member.T_receiver_after @ member.T_site_object)
+
+    def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
+        obj, receiver = objects[0], other_arm(sim.scene, arm)
+        sim.forward()
+        if not sim.holds(receiver, obj):
+            return Outcome.failed(Reason.NOT_GRASPED, f"{receiver} hand does not hold {obj} after the hand-over", obj)
+        if sim.holds(arm, obj):
+            return Outcome.failed(Reason.STILL_HELD, f"{arm} hand still holds {obj} after the hand-over", obj)
+        return Outcome(True, f"{obj} passed from the {arm} hand to the {receiver} hand")
+
+
+BEHAVIOUR = Handover
