@@ -20,6 +20,7 @@ import numpy as np
 
 from arms_bt.executive.budget import Budget
 from arms_bt.executive.context import PlanningContext
+from arms_bt.executive.idle_arm import IdleMove
 from arms_bt.executive.plan import ManipulationSetResult, Tried
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
 from arms_bt.manipulation.phases import CONTROL_DT, ArmMotion
@@ -150,8 +151,12 @@ def plan_arm_to_pose(ctx: PlanningContext, world: WorldState, member: Member, bu
     return ArmPlanResult(result.path, timed, time.perf_counter() - t0, None)
 
 
-def move_arm_using_plan(world: World, arm: str, waypoints: np.ndarray, path: Trajectory) -> Generator[None, None, Outcome]:
-    """MOVE ARM USING PLAN: follow a planned path, re-timed from the measured start if the arm is not quite there."""
+def move_arm_using_plan(world: World, arm: str, waypoints: np.ndarray, path: Trajectory,
+                        idle: IdleMove | None = None) -> Generator[None, None, Outcome]:
+    """MOVE ARM USING PLAN: follow a planned path, re-timed from the measured start if the arm is not quite there
+    (after the idle arm's move out of the way, where the member has one: executive/idle_arm.py)."""
+    if idle is not None:
+        yield from world.perform(ArmMotion(idle.arm, idle.trajectory.q[[0, -1]], idle.trajectory))
     traj = path
     q_now = world.joint_values(arm)
     if np.max(np.abs(q_now - traj.q[0])) > START_TOL:

@@ -121,7 +121,7 @@ class _Motion(AtomicTask):
 class MoveArmUsingPlan(_Motion):
     def start(self, ex: Executor) -> Generator[None, None, Outcome]:
         step = ex.step(self.beh)
-        return atomic.move_arm_using_plan(ex.world, step.arm, step.waypoints, step.path)
+        return atomic.move_arm_using_plan(ex.world, step.arm, step.waypoints, step.path, step.member.idle)
 
 
 class MoveForBehavior(_Motion):

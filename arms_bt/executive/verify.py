@@ -27,9 +27,11 @@ from arms_bt.errors import Unsupported
 from arms_bt.executive.atomic import generate_manipulation_set, move_arm_using_plan, move_for_behavior, plan_arm_to_pose, run_to_end
 from arms_bt.executive.budget import Budget
 from arms_bt.executive.context import PlanningContext
-from arms_bt.executive.plan import BehStep, Failure, Plan, RouteOutcome, Tried
+from arms_bt.executive.idle_arm import after_idle_move, blocking_arm, clear_idle_arm, with_idle_move
+from arms_bt.executive.plan import BehStep, Failure, ManipulationSetResult, Plan, RouteOutcome, Tried
 from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq
 from arms_bt.executive.worlds import ModelWorld
+from arms_bt.manipulation.behaviour import Behaviour
 from arms_bt.manipulation.behaviours import get, implementation
 from arms_bt.reasons import Reason, Rejection
 from arms_bt.world.state import WorldState
@@ -130,10 +132,11 @@ class Verifier:
             for arm in self.arms_for(beh, world):
                 t0 = time.perf_counter()
                 result = generate_manipulation_set(self.ctx, world, behaviour, beh.objects, arm, budget, opts.max_candidates)
+                result = self._idle_arm_away(world, behaviour, beh, arm, budget, result)
                 counts.update(result.counts)
                 tried.extend(result.rejected)
                 for member in result.members:
-                    planned = plan_arm_to_pose(self.ctx, world, member, budget)
+                    planned = plan_arm_to_pose(self.ctx, after_idle_move(self.ctx, world, member), member, budget)
                     if planned.rejection is not None or planned.trajectory is None or planned.waypoints is None:
                         why = planned.rejection or Rejection(Reason.NO_PATH)
                         counts[why] += 1
@@ -143,7 +146,7 @@ class Verifier:
                         continue
                     tried.append(Tried(member.candidate, arm, member.poses.pre, Rejection(Reason.PLANNED)))
                     model = ModelWorld(self.ctx, world)
-                    run_to_end(move_arm_using_plan(model, arm, planned.waypoints, planned.trajectory))
+                    run_to_end(move_arm_using_plan(model, arm, planned.waypoints, planned.trajectory, member.idle))
                     run_to_end(move_for_behavior(model, behaviour, member, beh.objects))
                     yielded += 1
                     self.work.update(Counter(budget.tally()) - accounted)
@@ -159,6 +162,16 @@ class Verifier:
             return
         self.work.update(Counter(budget.tally()) - accounted)
         self._fail(_node_failure(beh.node_id, counts, budget, yielded))
+
+    def _idle_arm_away(self, world: WorldState, behaviour: Behaviour, beh: BehSeq, arm: str, budget: Budget,
+                       result: ManipulationSetResult) -> ManipulationSetResult:
+        """The set again with the other arm at rest, where it alone blocked every candidate (executive/idle_arm.py)."""
+        idle = blocking_arm(self.ctx, world, arm, result)
+        cleared = clear_idle_arm(self.ctx, world, idle, budget) if idle is not None else None
+        if cleared is None:
+            return result
+        retry = generate_manipulation_set(self.ctx, cleared[0], behaviour, beh.objects, arm, budget, beh.options.max_candidates)
+        return with_idle_move(retry, cleared[1]) if retry.members else result
 
     def _fail(self, failure: Failure) -> None:
         self.failures.pop(failure.node, None)  # re-inserted: the last node to fail comes last

@@ -38,6 +38,7 @@ if TYPE_CHECKING:
     from arms_bt.execution.sim import Simulation
     from arms_bt.executive.budget import Budget
     from arms_bt.executive.context import PlanningContext
+    from arms_bt.executive.idle_arm import IdleMove
     from arms_bt.manipulation import phases
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.manipulation.spec import BehaviourSpec
@@ -77,6 +78,7 @@ class Member:
     q_after: NDArray[np.float64]
     cost: float  # [rad] joint distance of q_pre from the arm's current values
     q_via: tuple[NDArray[np.float64], ...] = ()  # one per Poses.via
+    idle: IdleMove | None = None  # the other arm's move out of the way first, where it blocked this member
 
 
 @dataclass(frozen=True)

@@ -41,6 +41,8 @@ class Report:
                 "candidate": s.member.candidate, "planning_time": round(s.planning_time, 4), "work": s.work,
                 "path_waypoints": len(s.waypoints), "path_duration": round(s.path.duration, 3),
                 "predicted": predicted_facts(s.after),
+                **({"idle_arm": {"arm": s.member.idle.arm, "to": "rest pose", "path_waypoints": len(s.member.idle.waypoints),
+                                 "path_duration": round(s.member.idle.trajectory.duration, 3)}} if s.member.idle is not None else {}),
             }
             for s in plan.steps.values()
         ]

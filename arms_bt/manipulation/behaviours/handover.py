@@ -72,7 +72,7 @@ GIVER_PRE = 0.10  # [m] the giver's pre-pose: the hand-over pose drawn back towa
 GIVER_OPENS = 0.012  # [m] the giving hand opens this far past the object only (fully open it meets the receiving palm)
 RECEIVER_OPEN = 0.035  # [m] the receiving hand's finger travel on approach (fully open it meets the giving palm)
 IK_RESTARTS = 4
-RECEIVER_TRIES = 4  # IK solutions of the receiving arm tried for one candidate
+RECEIVER_TRIES = 2  # IK solutions of the receiving arm tried for one candidate
 MAX_JUMP = 0.9  # [rad] as a behaviour's own Cartesian motion allows (executive.atomic)
 SQUARE = 0.2  # |cos| between the two hands' closing directions at most this
 
@@ -133,9 +133,24 @@ class Handover(Behaviour):
         grasp = world.grasp_of(holder) if holder else None
         if grasp is None:
             return everything  # the precondition rejects them all
-        giver_closing = pose.inv(grasp.T_site_object)[:3, 1]  # in the object's frame
+        giver_site = pose.inv(grasp.T_site_object)  # T_object_site of the giving hand
         receiver = _receiver_grasps(obj)
-        return tuple(c for c in everything if abs(float(receiver[c.id][:3, 1] @ giver_closing)) <= SQUARE)
+        assert holder is not None
+        toward = scene.arm_base(holder) - scene.arm_base(other_arm(scene, holder))  # from the receiver to the giver
+        toward[2] = 0.0
+        toward /= max(float(np.linalg.norm(toward)), 1e-9)
+
+        def natural(c: Candidate) -> bool:
+            """The pads of the two hands on different faces, each hand coming from its own side or from above,
+            neither pointing back at the robot (the rest are rejected by IK or collision checks, at a cost)."""
+            r_site = receiver[c.id]
+            if abs(float(r_site[:3, 1] @ giver_site[:3, 1])) > SQUARE or abs(float(r_site[:3, 2] @ giver_site[:3, 2])) > SQUARE:
+                return False
+            giver_z, receiver_z = c.T[:3, :3] @ giver_site[:3, 2], c.T[:3, :3] @ r_site[:3, 2]
+            return bool(giver_z @ toward <= SQUARE and receiver_z @ toward >= -SQUARE
+                        and giver_z[0] >= -SQUARE and receiver_z[0] >= -SQUARE)
+
+        return tuple(c for c in everything if natural(c))
 
     def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
         grasp = world.grasp_of(arm)
