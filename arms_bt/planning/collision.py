@@ -116,7 +116,8 @@ class _Layout:
     Built once per (scene, arm, left-out geoms, held geoms) and shared by the checkers built from it.
     """
 
-    def __init__(self, scene: SceneModel, arms: tuple[str, ...], ignored: frozenset[int], held: tuple[tuple[int, ...], ...]) -> None:
+    def __init__(self, scene: SceneModel, arms: tuple[str, ...], ignored: frozenset[int], held: tuple[tuple[int, ...], ...],
+                 also_holding: frozenset[int] = frozenset()) -> None:
         m = scene.model
         infos = [scene.arms[a] for a in arms]
         planned = [int(a) for info in infos for a in info.qpos_adr]  # state index i drives qpos[planned[i]]
@@ -162,7 +163,7 @@ class _Layout:
         for i, a in enumerate(arm_geoms):
             pairs += [(i, -j - 1) for j in range(i + 1, n_arm) if checked(a, arm_geoms[j])]
         for i, a in enumerate(arm_geoms):  # the hand touches what it holds
-            pairs += [(i, -(n_arm + k) - 1) for k in range(len(held_geoms)) if a not in infos[holder[k]].hand_geoms]
+            pairs += [(i, -(n_arm + k) - 1) for k in range(len(held_geoms)) if a not in infos[holder[k]].hand_geoms and a not in also_holding]
         for k in range(len(held_geoms)):  # what one arm holds against what the other holds
             pairs += [(n_arm + k, -(n_arm + j) - 1) for j in range(k + 1, len(held_geoms)) if holder[j] != holder[k]]
         for i, a in enumerate(movers):
@@ -217,11 +218,12 @@ class _Layout:
 _layouts: weakref.WeakKeyDictionary[SceneModel, dict[tuple[object, ...], _Layout]] = weakref.WeakKeyDictionary()
 
 
-def _layout(scene: SceneModel, arms: tuple[str, ...], ignored: frozenset[int], held: tuple[tuple[int, ...], ...]) -> _Layout:
+def _layout(scene: SceneModel, arms: tuple[str, ...], ignored: frozenset[int], held: tuple[tuple[int, ...], ...],
+            also_holding: frozenset[int] = frozenset()) -> _Layout:
     cache = _layouts.setdefault(scene, {})
-    key = (arms, ignored, held)
+    key = (arms, ignored, held, also_holding)
     if key not in cache:
-        cache[key] = _Layout(scene, arms, ignored, held)
+        cache[key] = _Layout(scene, arms, ignored, held, also_holding)
     return cache[key]
 
 
@@ -243,7 +245,7 @@ class ArmCollisionChecker:
 
     def _build(
         self, scene: SceneModel, arms: tuple[str, ...], qpos: NDArray[np.float64],
-        held: tuple[Held | None, ...], margin: float, ignore_objects: frozenset[str],
+        held: tuple[Held | None, ...], margin: float, ignore_objects: frozenset[str], also_holding: frozenset[int] = frozenset(),
     ) -> None:
         """The checker of the planned arms ``arms`` (state: their joints in that order), each holding held[k] or nothing."""
         m = scene.model
@@ -252,7 +254,7 @@ class ArmCollisionChecker:
         held_geoms = tuple(tuple(sorted(g for g in scene.objects[h.object].geoms
                                         if m.geom_contype[g] or m.geom_conaffinity[g])) if h else () for h in held)
         ignored = frozenset(g for geoms in held_geoms for g in geoms).union(*(scene.objects[n].geoms for n in ignore_objects))
-        self._layout = lay = _layout(scene, arms, ignored, held_geoms)
+        self._layout = lay = _layout(scene, arms, ignored, held_geoms, also_holding)
         d = lay.data  # the scene at qpos, read here only
         d.qpos[:] = qpos
         mujoco.mj_kinematics(m, d)
@@ -379,11 +381,12 @@ class ArmsCollisionChecker(ArmCollisionChecker):
     def __init__(
         self, scene: SceneModel, arms: tuple[str, ...], qpos: NDArray[np.float64],
         held: Mapping[str, Held] | None = None, margin: float = PLANNING_MARGIN,
-        ignore_objects: frozenset[str] = frozenset(),
+        ignore_objects: frozenset[str] = frozenset(), also_holding: tuple[str, ...] = (),
     ) -> None:
         held = held or {}
         self.arms = tuple(arms)
-        self._build(scene, self.arms, qpos, tuple(held.get(a) for a in self.arms), margin, ignore_objects)
+        hands = frozenset(g for a in also_holding for g in scene.arms[a].hand_geoms)  # a second hand on a held object
+        self._build(scene, self.arms, qpos, tuple(held.get(a) for a in self.arms), margin, ignore_objects, hands)
 
 
 def _pose_site(d: mujoco.MjData, site: int) -> Mat4:

@@ -32,15 +32,13 @@ from dataclasses import dataclass, fields
 from functools import lru_cache
 from typing import TYPE_CHECKING
 
-import mujoco
-import numpy as np
-
 from arms_bt.lazy import lazy_module
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, held_by
 from arms_bt.manipulation.spec import BehaviourSpec, OptionSpec
 from arms_bt.reasons import Reason, Rejection
 
 if TYPE_CHECKING:
+    import numpy as np
     from numpy.typing import NDArray
 
     from arms_bt.execution.sim import Simulation
@@ -91,6 +89,8 @@ class HandoverMember(Member):
 
 @lru_cache(maxsize=8)
 def _receiver_grasps(obj: str) -> dict[str, NDArray[np.float64]]:
+    import numpy as np
+
     from arms_bt.resources import manipulation_dir
 
     data = json.loads((manipulation_dir() / obj / "handover.json").read_text())
@@ -101,6 +101,8 @@ def held_width(scene: SceneModel, obj: str, T_site_object: Mat4, fallback: float
     """Finger travel [m] at which a hand holding ``obj`` at T_site_object touches it: the object's half extent along
     the closing direction (site y), from its box geoms at rest (W_model keeps a closed hand's travel at 0,
     inside the object; the checks of two hands at one object need where the pads really are)."""
+    import mujoco
+    import numpy as np
     m = scene.model
     body = scene.objects[obj].body_id
     y = T_site_object[:3, :3].T[:, 1]  # the closing direction in the object's frame
@@ -128,6 +130,7 @@ class Handover(Behaviour):
 
     def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
         obj = objects[0]
+        import numpy as np
         everything = sets.load_set(obj, self.name).candidates
         holder = world.holder_of(obj)
         grasp = world.grasp_of(holder) if holder else None
@@ -154,6 +157,7 @@ class Handover(Behaviour):
 
     def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
         grasp = world.grasp_of(arm)
+        import numpy as np
         assert grasp is not None and grasp.object == objects[0]  # the precondition
         contact = c.T @ pose.inv(grasp.T_site_object)
         away = scene.arm_base(arm) - scene.arm_base(other_arm(scene, arm))
@@ -165,6 +169,8 @@ class Handover(Behaviour):
     def resolve(self, ctx: PlanningContext, world: WorldState, member: Member, objects: tuple[str, ...],
                 budget: Budget) -> Member | Rejection:
         """The receiver's poses and the path that brings both hands together, or why there are none."""
+        import numpy as np
+
         from arms_bt.executive.worlds import moved
         from arms_bt.manipulation.phases import CONTROL_DT
         from arms_bt.planning.collision import Held
@@ -250,6 +256,7 @@ class Handover(Behaviour):
 
     def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
         assert isinstance(member, HandoverMember) and member.meet is not None
+        import numpy as np
         receiver, (q_pre, q_contact, q_after) = member.receiver, member.q_receiver
         return (
             phases.HandAction(receiver, "grip", RECEIVER_OPEN, 0.3),
