@@ -13,10 +13,12 @@ neither proves go to coal's exact narrow phase (precomputed
 ``ComputeCollision`` functors), so the answer is coal's exact one near
 contact (grasps touch their object).
 
-Design for what comes next: the moving bodies are found from the planned
-joints (every body below a planned joint, a third finger included), the
-state may hold several arms' joints (``planned`` arms), and a held object's
-geoms move with the hand's site.
+The moving bodies are found from the planned joints (every body below a
+planned joint, a third finger included); the state may hold several arms'
+joints (``ArmsCollisionChecker``: 7 per arm, in the order given), each arm's
+held object moving with its hand's site, so that one layout checks the arms
+against each other and each held object against the other arm, the other
+held object and the world.
 """
 
 from __future__ import annotations
@@ -375,7 +377,8 @@ class ArmsCollisionChecker(ArmCollisionChecker):
     Checks each arm against itself, the arms against each other, each arm's
     held object against the other arm, the other held object and the world,
     and everything against the world fixed at ``qpos``; a hand is not checked
-    against what it holds itself.
+    against what it holds itself, nor are the hands of ``also_holding`` (a
+    second hand on the same object, as when both hands carry it).
     """
 
     def __init__(
