@@ -83,9 +83,10 @@ class Monitor:
         for obj in self.watch.keeps:
             if not sim.holds(arm, obj):
                 return Rejection(Reason.LOST_GRASP, obj)
-        hit = self._unplanned_contact()
-        if hit is not None:
-            return Rejection(Reason.UNPLANNED_CONTACT, hit)
+        if self.watch.contact_free or self.watch.touches is not None:
+            hit = self._unplanned_contact()
+            if hit is not None:
+                return Rejection(Reason.UNPLANNED_CONTACT, hit)
         if q_cmd is not None:
             err = np.abs(sim.data.qpos[sim.scene.arms[arm].qpos_adr] - q_cmd)
             j = int(np.argmax(err))
@@ -112,10 +113,9 @@ class Monitor:
             mine = (arm_of == me) | np.isin(object_of, kept)  # the arm and what it holds
             bad = mine[:, 0] ^ mine[:, 1]  # exactly one side is ours: the other is something else
         else:
-            foreign = (arm_of >= 0) & (arm_of != me)
-            if self.watch.touches is not None:
-                allowed = [self._objects.index(o) for o in (*self.watch.keeps, *self.watch.touches)]
-                foreign |= np.isin(object_of, self._movable) & ~np.isin(object_of, allowed)
+            assert self.watch.touches is not None
+            allowed = [self._objects.index(o) for o in (*self.watch.keeps, *self.watch.touches)]
+            foreign = ((arm_of >= 0) & (arm_of != me)) | (np.isin(object_of, self._movable) & ~np.isin(object_of, allowed))
             mine = arm_of == me
             bad = (mine[:, 0] & foreign[:, 1]) | (mine[:, 1] & foreign[:, 0])
         k = int(np.argmax(bad)) if bad.any() else -1

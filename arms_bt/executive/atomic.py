@@ -21,6 +21,7 @@ import numpy as np
 from arms_bt.execution.safety import START_BOUND
 from arms_bt.executive.budget import Budget
 from arms_bt.executive.context import PlanningContext
+from arms_bt.executive.idle_arm import IdleMove
 from arms_bt.executive.plan import ManipulationSetResult, Tried
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
 from arms_bt.manipulation.phases import CONTROL_DT, ArmMotion, Watch
@@ -97,7 +98,11 @@ def generate_manipulation_set(
             reject(c.id, poses.pre, Rejection(Reason.IN_COLLISION, in_collision))
             continue
         cost = float(np.linalg.norm(pre.q - q_now))
-        members.append(Member(c.id, c.rank, arm, poses, qs[0], qs[1], qs[-1], cost, tuple(qs[2:-1])))
+        member = behaviour.resolve(ctx, world, Member(c.id, c.rank, arm, poses, qs[0], qs[1], qs[-1], cost, tuple(qs[2:-1])), objects, budget)
+        if isinstance(member, Rejection):  # what the behaviour needs beyond this arm (a second arm) failed
+            reject(c.id, poses.pre, member)
+            continue
+        members.append(member)
     key = (lambda m: (m.cost, m.rank)) if behaviour.rank_by_motion else (lambda m: (m.rank, m.cost))
     return ManipulationSetResult(tuple(sorted(members, key=key)), counts, tuple(rejected))
 
@@ -149,13 +154,19 @@ def plan_arm_to_pose(ctx: PlanningContext, world: WorldState, member: Member, bu
 
 def move_arm_using_plan(
     world: World, arm: str, waypoints: np.ndarray, path: Trajectory, keeps: tuple[str, ...] = (),
+    idle: IdleMove | None = None,
 ) -> Generator[None, None, Outcome]:
     """MOVE ARM USING PLAN: follow a planned path, touching nothing, with ``keeps`` in the hand throughout.
 
-    A path whose start is within START_BOUND of the measured joint state is re-anchored there (the
-    offset faded out over its first half second); one further away is refused by the safety check
-    before anything moves.
+    First the idle arm's move out of the way, where the member has one (executive/idle_arm.py). A path
+    whose start is within START_BOUND of the measured joint state is re-anchored there (the offset faded
+    out over its first half second); one further away is refused by the safety check before anything moves.
     """
+    if idle is not None:
+        stopped = yield from world.perform(ArmMotion(idle.arm, idle.trajectory.q[[0, -1]], idle.trajectory,
+                                                     Watch(contact_free=True)))
+        if stopped is not None:
+            return stopped
     traj = path
     q_now = world.joint_values(arm)
     if START_TOL < np.max(np.abs(q_now - traj.q[0])) <= START_BOUND:

@@ -61,8 +61,8 @@ class Watch:
     ``keeps``: objects that must stay in this arm's hand throughout (Gr read from the pads' contacts);
     ``contact_free``: the arm and what it holds may touch nothing else (a planned transit motion);
     ``touches``: otherwise, the movable objects this arm may touch (a behaviour's own objects: its
-    motion touches them, and fixtures and surfaces, by design; None: any, as while a hand is cleared
-    after a failure); the other arm never. The arm's
+    motion touches them, and fixtures and surfaces, by design), and never the other arm; None: no
+    contact is watched (a hand cleared after a failure, two hands meeting at one object). The arm's
     tracking of its trajectory and MuJoCo's own warnings are watched in every phase.
     """
 

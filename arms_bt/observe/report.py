@@ -50,6 +50,8 @@ class Report:
                 # every candidate this node looked at during the search, in order, and what became of it: a
                 # linked member that planned but was backtracked over shows "planned" before the one chosen
                 "tried": [[t.candidate, str(t.outcome)] for t in plan.tried.get(s.node, [])],
+                **({"idle_arm": {"arm": s.member.idle.arm, "to": "rest pose", "path_waypoints": len(s.member.idle.waypoints),
+                                 "path_duration": round(s.member.idle.trajectory.duration, 3)}} if s.member.idle is not None else {}),
             }
             for s in plan.steps.values()
         ]
