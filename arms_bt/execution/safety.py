@@ -5,7 +5,7 @@ whose clock does not run forward, whose positions leave the joints' range,
 whose velocities or accelerations exceed the limits it was timed under, whose
 start is further than START_BOUND from the measured joint state, or (when a
 collision test is given) whose samples collide with the world as it is now
-estimated. (A planned path whose start is within START_BOUND of the measured
+estimated (every servo sample: 10 ms apart, under 0.012 rad at the speed limit). (A planned path whose start is within START_BOUND of the measured
 state is re-anchored there before this check: MOVE ARM USING PLAN re-times it
 from the measured state.)
 """
@@ -27,7 +27,6 @@ START_BOUND = 0.01  # [rad] furthest a trajectory's start may be from the measur
 SLACK = 1.05  # sampled velocities may exceed the timing's limit by this factor (sampling, not motion)
 ACCEL_SLACK = 1.5  # toppra bounds accelerations at its grid points only: sampled ones reach 1.2x between them
 LIMIT_SLACK = 0.005  # [rad] MuJoCo's joint limits are soft: a measured state pressed against one lies just past it
-COLLISION_STRIDE = 5  # check every 5th sample (10 ms at 2 ms samples: under 0.012 rad apart at the speed limit)
 
 
 @dataclass(frozen=True)
@@ -41,8 +40,13 @@ class Limits:
 def check_trajectory(
     traj: Trajectory, limits: Limits, q_measured: NDArray[np.float64],
     first_invalid: Callable[[NDArray[np.float64]], int] | None = None,  # index of the first colliding row, or n
+    every: int = 1,
 ) -> Rejection | None:
-    """Why the trajectory must not be sent, or None."""
+    """Why the trajectory must not be sent, or None.
+
+    Velocities and accelerations are those of the samples the servos take (every ``every``-th): what
+    reaches the actuators, not toppra's sampling between them.
+    """
     q, dt = np.asarray(traj.q, dtype=float), float(traj.dt)
 
     def refuse(detail: str) -> Rejection:
@@ -62,20 +66,20 @@ def check_trajectory(
     far = float(np.max(np.abs(np.asarray(q_measured, dtype=float) - q[0])))
     if far > START_BOUND:
         return refuse(f"starts {far:.3f} rad from the measured joint state (at most {START_BOUND} rad)")
-    if len(q) > 1:
-        v = np.diff(q, axis=0) / dt
-        if np.max(np.abs(v)) > limits.velocity * SLACK + 1e-9:
+    sent, step = np.vstack([q[::every], q[-1:]]), dt * every  # the servo samples (and the last, held at the end)
+    if len(sent) > 1:
+        v = np.diff(sent[:-1], axis=0) / step
+        if len(v) and np.max(np.abs(v)) > limits.velocity * SLACK + 1e-9:
             k, j = (int(i) for i in np.unravel_index(int(np.argmax(np.abs(v))), v.shape))
-            return refuse(f"joint {j + 1} at {abs(v[k, j]):.2f} rad/s exceeds {limits.velocity} rad/s at t={k * dt:.3f} s")
-    if len(q) > 2:
-        a = np.diff(q, 2, axis=0) / dt**2
+            return refuse(f"joint {j + 1} at {abs(v[k, j]):.2f} rad/s exceeds {limits.velocity} rad/s at t={k * step:.3f} s")
+    if len(sent) > 3:
+        a = np.diff(sent[:-1], 2, axis=0) / step**2
         if np.max(np.abs(a)) > limits.acceleration * ACCEL_SLACK + 1e-9:
             k, j = (int(i) for i in np.unravel_index(int(np.argmax(np.abs(a))), a.shape))
             return refuse(f"joint {j + 1} at {abs(a[k, j]):.1f} rad/s^2 exceeds {limits.acceleration} rad/s^2"
-                          f" at t={k * dt:.3f} s")
+                          f" at t={k * step:.3f} s")
     if first_invalid is not None:
-        idx = np.unique(np.r_[np.arange(0, len(q), COLLISION_STRIDE), len(q) - 1])
-        bad = first_invalid(q[idx])  # len(idx) when every sample is clear
-        if bad < len(idx):
-            return refuse(f"in collision with the estimated world at t={idx[bad] * dt:.3f} s")
+        bad = first_invalid(sent)  # len(sent) when every sample is clear
+        if bad < len(sent):
+            return refuse(f"in collision with the estimated world at t={min(bad * step, (len(q) - 1) * dt):.3f} s")
     return None

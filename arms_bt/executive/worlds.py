@@ -126,13 +126,20 @@ class PhysicalWorld:
         if rejection is not None:
             raise MotionStopped(rejection, self.sim.time)
 
-    def _refuse_unsafe(self, arm: str, traj: Trajectory) -> None:
-        """The safety check of a trajectory before its first sample is sent (MotionStopped if refused)."""
+    def _refuse_unsafe(self, arm: str, traj: Trajectory, every: int) -> None:
+        """The safety check of a trajectory before its first sample is sent (MotionStopped if refused).
+
+        Its collisions are checked against the last W_est with every arm where the encoders have it now
+        (an idle arm may have moved out of the way since).
+        """
         info = self.sim.scene.arms[arm]
         first_invalid = None
         if self.monitor.watch.contact_free and self.ctx is not None and self.last_estimate is not None:
-            first_invalid = self.ctx.checker(self.last_estimate, arm, margin=0.0).first_invalid
-        rejection = check_trajectory(traj, Limits(info.lower, info.upper), self.joint_values(arm), first_invalid)
+            w = self.last_estimate
+            for a in self.sim.scene.arms:
+                w = w.with_arm(a, self.joint_values(a))
+            first_invalid = self.ctx.checker(w, arm, margin=0.0).first_invalid
+        rejection = check_trajectory(traj, Limits(info.lower, info.upper), self.joint_values(arm), first_invalid, every)
         if rejection is not None:
             raise MotionStopped(rejection, self.sim.time, moving=False)
 
@@ -141,11 +148,11 @@ class PhysicalWorld:
 
     def track(self, arm: str, traj: Trajectory) -> Iterator[None]:
         """Send the trajectory's samples to the arm's position actuators, then let it settle."""
-        self._refuse_unsafe(arm, traj)
+        every = max(1, int(round(CONTROL_PERIOD / traj.dt))) if traj.dt > 0 else 1  # samples per servo update
+        self._refuse_unsafe(arm, traj, every)
         info = self.sim.scene.arms[arm]
         d = self.sim.data
         deadline = self.sim.time + DEADLINE_FACTOR * traj.duration + DEADLINE_SLACK
-        every = max(1, int(round(CONTROL_PERIOD / traj.dt)))  # samples per servo update
         stride = max(1, int(round(every * traj.dt / self.sim.model.opt.timestep)))
         per_tick = max(1, STEPS_PER_TICK // stride)
         samples = traj.q[::every]

@@ -59,7 +59,7 @@ def test_out_of_range_options_exit_2_with_a_one_line_reason(args, says):
 
 def test_a_failure_under_large_noise_says_the_noise_may_be_the_cause(tmp_path):
     report = tmp_path / "r.json"
-    done = arms_bt("verify", str(TASK), "--noise", "0.05", "--seed", "1", "--report", str(report))
+    done = arms_bt("verify", str(TASK), "--noise", "0.05", "--seed", "2", "--report", str(report))  # seed 2: 5 cm of noise defeats it
     assert done.returncode == 1
     assert b"the noise may be the cause" in done.stderr
     r = read_report(report)  # strict JSON: no NaN, no Infinity
