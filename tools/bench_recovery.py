@@ -13,7 +13,8 @@ no hand holding the block, to the step at which the monitor stopped the motion
 re-plan latency (from the detection to the new plan, simulated time with the
 hand cleared first, and the wall time of the re-plan itself). Then the execution real-time factor of plain
 pick_place runs with the monitor on and off, beside bare mj_step of the same
-scene in the same run (the ratio to bare stepping).
+scene in the same run (the ratio to bare stepping), and with the monitor on and a
+recording written.
 """
 
 from __future__ import annotations
@@ -63,9 +64,10 @@ class _Truth:
         perturb.Perturber._apply = watched  # type: ignore[method-assign]
 
 
-def _run(seed: int, noise: float, perturb_specs: tuple[str, ...], **options: bool) -> Session:
+def _run(seed: int, noise: float, perturb_specs: tuple[str, ...], rerun: Path | None = None, **options: bool) -> Session:
     _Truth.lost_at = None
-    request = Request(TASK, None, seed, noise, perturb=tuple(Perturbation.parse(p) for p in perturb_specs), **options)
+    request = Request(TASK, None, seed, noise, rerun=rerun, perturb=tuple(Perturbation.parse(p) for p in perturb_specs),
+                      **options)
     session = Session(request, "run", scenes=SCENES)
     try:
         session.run()
@@ -105,21 +107,25 @@ def drops(seeds: list[int], noise: float) -> None:
 
 
 def rtf(seeds: list[int], noise: float) -> None:
-    out: dict[str, list[float]] = {"monitor on": [], "monitor off": [], "bare": []}
-    for seed in seeds:
-        for mode, monitor in (("monitor on", True), ("monitor off", False)):
-            r = _run(seed, noise, (), monitor=monitor).report
-            out[mode].append(r.simulated_time / r.timings["execute"])
+    import tempfile
+
+    out: dict[str, list[float]] = {"monitor on, recording on": [], "monitor on": [], "monitor off": [], "bare": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for seed in seeds:
+            for mode, monitor, rerun in (("monitor on, recording on", True, Path(tmp) / f"{seed}.rrd"),
+                                         ("monitor on", True, None), ("monitor off", False, None)):
+                r = _run(seed, noise, (), monitor=monitor, rerun=rerun).report
+                out[mode].append(r.simulated_time / r.timings["execute"])
         sim = Simulation(SCENES[next(iter(SCENES))], seed)
         n = int(5.0 / sim.model.opt.timestep)
         t0 = time.perf_counter()
         mujoco.mj_step(sim.model, sim.data, nstep=n)
         out["bare"].append(n * sim.model.opt.timestep / (time.perf_counter() - t0))
     bare = statistics.median(out["bare"])
-    print(f"execution real-time factor of pick_place (median over seeds {seeds[0]}-{seeds[-1]}, recording off):")
+    print(f"execution real-time factor of pick_place (median over seeds {seeds[0]}-{seeds[-1]}):")
     for mode, values in out.items():
         m = statistics.median(values)
-        print(f"  {mode:11s}: {m:7.1f}x real time" + (f"  ({m / bare:.2f} of bare stepping)" if mode != "bare" else ""))
+        print(f"  {mode:24s}: {m:7.1f}x real time" + (f"  ({m / bare:.2f} of bare stepping)" if mode != "bare" else ""))
 
 
 def main() -> int:

@@ -45,7 +45,11 @@ class MotionStopped(ArmsBtError):
 
 
 class Monitor:
-    """Checks one arm's phase at a time; ``enabled=False`` watches only MuJoCo's warnings (a baseline)."""
+    """Checks one arm's phase at a time; ``enabled=False`` watches only MuJoCo's warnings (a baseline).
+
+    A check runs at every servo update, so it is written for speed: ``begin`` turns the phase's Watch
+    into boolean masks over MuJoCo's geoms, and a check reads the contact list once, as arrays.
+    """
 
     def __init__(self, sim: Simulation, enabled: bool = True) -> None:
         self.sim, self.enabled = sim, enabled
@@ -58,71 +62,72 @@ class Monitor:
             self._arm_of[list(info.geoms)] = i
         for i, obj in enumerate(scene.objects.values()):
             self._object_of[list(obj.geoms)] = i
-        self._movable = [i for i, obj in enumerate(scene.objects.values()) if obj.qpos_adr is not None]
+        self._movable = np.array([obj.qpos_adr is not None for obj in scene.objects.values()] + [False])  # [-1]: none
+        self._latching = np.array([int(w) for w in _LATCHING])
         self._warnings = self._warning_counts()
         self.arm: str | None = None
         self.watch = Watch()
         self.latched: Rejection | None = None
+        self._mine = self._foreign = np.zeros(m.ngeom, dtype=bool)
+        self._kept: list[tuple[str, NDArray[np.bool_], int, int]] = []  # (object, its geoms' mask, pad a, pad b)
+        self._qadr = np.zeros(0, dtype=int)
 
-    def _warning_counts(self) -> list[int]:
-        return [int(self.sim.data.warning[int(w)].number) for w in _LATCHING]
+    def _warning_counts(self) -> NDArray[np.int64]:
+        return np.asarray(self.sim.data.warning.number)[self._latching].copy()
 
     def begin(self, arm: str, watch: Watch) -> None:
+        """The phase that starts now: its masks of what is the arm's own and what it must not touch."""
         self.arm, self.watch = arm, watch
+        me = self._arms.index(arm)
+        info = self.sim.scene.arms[arm]
+        self._qadr = np.asarray(info.qpos_adr)
+        ngeom = len(self._arm_of)
+        pads = sorted(info.pad_geoms)
+        self._kept = []
+        for obj in watch.keeps:
+            mask = np.zeros(ngeom, dtype=bool)
+            mask[list(self.sim.scene.objects[obj].geoms)] = True
+            self._kept.append((obj, mask, pads[0], pads[1]))
+        kept = np.isin(self._object_of, [self._objects.index(o) for o in watch.keeps])
+        if watch.contact_free:
+            self._mine = (self._arm_of == me) | kept  # the arm and what it holds
+            self._foreign = ~self._mine  # anything else
+        elif watch.touches is not None:
+            allowed = np.isin(self._object_of, [self._objects.index(o) for o in (*watch.keeps, *watch.touches)])
+            self._mine = self._arm_of == me
+            self._foreign = ((self._arm_of >= 0) & (self._arm_of != me)) | (self._movable[self._object_of] & ~allowed)
+        else:
+            self._mine = self._foreign = np.zeros(ngeom, dtype=bool)
 
     def check(self, q_cmd: NDArray[np.float64] | None = None) -> Rejection | None:
         """The first violation now of the current phase's expectations, or None."""
-        if self.latched is None and self._warning_counts() != self._warnings:
-            which = [w.name for w, a, b in zip(_LATCHING, self._warning_counts(), self._warnings) if a != b]
-            self.latched = Rejection(Reason.UNSTABLE, ", ".join(which))
+        if self.latched is None:
+            counts = self._warning_counts()
+            if (counts != self._warnings).any():
+                which = [w.name for w, a, b in zip(_LATCHING, counts, self._warnings) if a != b]
+                self.latched = Rejection(Reason.UNSTABLE, ", ".join(which))
         if self.latched is not None:
             return self.latched
         if not self.enabled or self.arm is None:
             return None
-        sim, arm = self.sim, self.arm
-        for obj in self.watch.keeps:
-            if not sim.holds(arm, obj):
+        d = self.sim.data
+        pairs = d.contact.geom[: d.ncon]
+        a, b = pairs[:, 0], pairs[:, 1]
+        for obj, mask, pad_a, pad_b in self._kept:  # both pads on the object: the estimator's tactile Gr
+            touching = np.concatenate([a[mask[b]], b[mask[a]]])  # geoms in contact with the object
+            if not ((touching == pad_a).any() and (touching == pad_b).any()):
                 return Rejection(Reason.LOST_GRASP, obj)
-        if self.watch.contact_free or self.watch.touches is not None:
-            hit = self._unplanned_contact()
-            if hit is not None:
-                return Rejection(Reason.UNPLANNED_CONTACT, hit)
+        bad = (self._mine[a] & self._foreign[b]) | (self._mine[b] & self._foreign[a])
+        if bad.any():
+            k = int(np.argmax(bad))
+            ours, other = (int(a[k]), int(b[k])) if self._mine[a[k]] else (int(b[k]), int(a[k]))
+            return Rejection(Reason.UNPLANNED_CONTACT, f"{self._name(ours)} with {self._name(other)}")
         if q_cmd is not None:
-            err = np.abs(sim.data.qpos[sim.scene.arms[arm].qpos_adr] - q_cmd)
+            err = np.abs(d.qpos[self._qadr] - q_cmd)
             j = int(np.argmax(err))
             if err[j] > TRACKING_BOUND:
                 return Rejection(Reason.TRACKING, f"joint {j + 1} {err[j]:.2f} rad behind")
         return None
-
-    def _unplanned_contact(self) -> str | None:
-        """'A with B' for the first contact the phase does not allow.
-
-        A contact-free phase: the arm, or what its hand keeps, touching anything else. Any other phase:
-        the arm touching the other arm or a movable object outside the phase's ``touches``.
-        """
-        d = self.sim.data
-        n = d.ncon
-        if not n:
-            return None
-        assert self.arm is not None
-        me = self._arms.index(self.arm)
-        pairs = d.contact.geom[:n]
-        arm_of, object_of = self._arm_of[pairs], self._object_of[pairs]
-        if self.watch.contact_free:
-            kept = [self._objects.index(o) for o in self.watch.keeps]
-            mine = (arm_of == me) | np.isin(object_of, kept)  # the arm and what it holds
-            bad = mine[:, 0] ^ mine[:, 1]  # exactly one side is ours: the other is something else
-        else:
-            assert self.watch.touches is not None
-            allowed = [self._objects.index(o) for o in (*self.watch.keeps, *self.watch.touches)]
-            foreign = ((arm_of >= 0) & (arm_of != me)) | (np.isin(object_of, self._movable) & ~np.isin(object_of, allowed))
-            mine = arm_of == me
-            bad = (mine[:, 0] & foreign[:, 1]) | (mine[:, 1] & foreign[:, 0])
-        k = int(np.argmax(bad)) if bad.any() else -1
-        if k < 0:
-            return None
-        a, b = (int(g) for g in pairs[k])
-        return f"{self._name(a)} with {self._name(b)}"
 
     def _name(self, g: int) -> str:
         if self._object_of[g] >= 0:

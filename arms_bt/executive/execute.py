@@ -233,9 +233,17 @@ class Executor:
         """MOVE ARM USING PLAN was stopped by the monitor or refused by the safety check."""
         reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
         self.failure, self.replan_failed = Failure(beh.node_id, reason, outcome.message), False
-        self.to_clear, self.failed_at = self.steps[beh.node_id].arm, self.world.sim.time
+        self._failed(beh)
         self._fall_back(beh)
         self.log(beh.node_id, outcome.message)
+
+    def _failed(self, beh: BehSeq) -> None:
+        """A beh failed in physics: its hand is to be cleared before a new approach, unless it still holds
+        what the plan has in it (a tool whose use failed is kept for the retry)."""
+        step, sim = self.steps[beh.node_id], self.world.sim
+        kept = step.before.grasp_of(step.arm)
+        self.failed_at = sim.time
+        self.to_clear = None if kept is not None and sim.holds(step.arm, kept.object) else step.arm
 
     def conclude(self, beh: BehSeq, outcome: Outcome) -> None:
         """MOVE FOR BEHAVIOR ended with ``outcome`` (read from physics)."""
@@ -244,7 +252,7 @@ class Executor:
         if not outcome.ok:
             reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
             self.failure, self.replan_failed = Failure(beh.node_id, reason, outcome.message), False
-            self.to_clear, self.failed_at = self.steps[beh.node_id].arm, self.world.sim.time
+            self._failed(beh)
             self._fall_back(beh)
         self.log(beh.node_id, outcome.message)
 

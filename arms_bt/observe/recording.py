@@ -47,7 +47,8 @@ OUTCOME_COLOURS = {
 }
 STATUS_COLOURS = {"SUCCESS": (40, 200, 80), "FAILURE": (230, 60, 60), "RUNNING": (240, 200, 40), "INVALID": (160, 160, 160)}
 GEOM_COLOUR = (190, 190, 205)
-FLUSH_PERIOD = 0.5  # [s] of simulated time between flushes to disk (or to the viewer)
+FLUSH_PERIOD = 1.0  # [s] of simulated time between flushes to disk (or to the viewer)
+STILL = 1e-5  # [m, and quaternion components] a body within this of its last sent pose is not sent again
 FLUSH_DEADLINE = 2.0  # [s] of wall time one flush may wait
 VIEWER_PORT = 9876  # rerun's default, where rr.spawn() starts the viewer
 
@@ -95,6 +96,7 @@ class Recorder:
         self.scene = scene
         m = scene.model
         self._bodies = sorted({int(m.geom_bodyid[g]) for g in range(m.ngeom)} - {0})
+        self._sent: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # body -> the last pose sent
         self._paths = {b: self._body_path(b) for b in self._bodies}
         self._log_shapes()
 
@@ -162,6 +164,12 @@ class Recorder:
         times = np.array(self._times)
         pos, quat = np.array(self._pos), np.array(self._quat)
         for k, b in enumerate(self._bodies):
+            p0, q0 = pos[0, k], quat[0, k]
+            sent = self._sent.get(b)
+            still = bool(np.abs(pos[:, k] - p0).max() < STILL and np.abs(quat[:, k] - q0).max() < STILL)
+            if still and sent is not None and np.abs(sent[0] - p0).max() < STILL and np.abs(sent[1] - q0).max() < STILL:
+                continue  # a body that has not moved since it was last sent (the table, a resting arm): its pose holds
+            self._sent[b] = (p0.copy(), q0.copy()) if still else (pos[-1, k].copy(), quat[-1, k].copy())
             self.rec.send_columns(
                 self._paths[b], indexes=[rr.TimeColumn(TIMELINE, duration=times)],
                 columns=rr.Transform3D.columns(translation=pos[:, k], quaternion=quat[:, k][:, [1, 2, 3, 0]]),
