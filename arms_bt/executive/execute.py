@@ -101,7 +101,7 @@ class Executor:
         self.to_clear = None
         t0 = time.perf_counter()
         w_est = self.world.estimate()
-        why = None
+        why, d = None, None
         if step is None:
             why = "falling back to this route"
             self.plan.routes.update(_routes_above(beh))
@@ -138,7 +138,7 @@ class Executor:
             solution = next(verifier.solve(beh, w_est), None)
         elapsed = time.perf_counter() - t0
         record = {"node": beh.node_id, "why": why, "time": round(self.world.sim.time, 4), "seconds": round(elapsed, 4),
-                  "drift_mm": round(1000 * drift(step.before, w_est, beh.objects).position, 2) if step else None,
+                  "drift_mm": round(1000 * d.position, 2) if d is not None else None,
                   "before": step.member.candidate if step else None}
         self.replans.append(record)
         if solution is None:
@@ -231,30 +231,28 @@ class Executor:
 
     def motion_failed(self, beh: BehSeq, outcome: Outcome) -> None:
         """MOVE ARM USING PLAN was stopped by the monitor or refused by the safety check."""
-        reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
-        self.failure, self.replan_failed = Failure(beh.node_id, reason, outcome.message), False
-        self._failed(beh)
-        self._fall_back(beh)
+        self._failed(beh, outcome)
         self.log(beh.node_id, outcome.message)
-
-    def _failed(self, beh: BehSeq) -> None:
-        """A beh failed in physics: its hand is to be cleared before a new approach, unless it still holds
-        what the plan has in it (a tool whose use failed is kept for the retry)."""
-        step, sim = self.steps[beh.node_id], self.world.sim
-        kept = step.before.grasp_of(step.arm)
-        self.failed_at = sim.time
-        self.to_clear = None if kept is not None and sim.holds(step.arm, kept.object) else step.arm
 
     def conclude(self, beh: BehSeq, outcome: Outcome) -> None:
         """MOVE FOR BEHAVIOR ended with ``outcome`` (read from physics)."""
         self.ran.append(beh.node_id)
         self.outcomes[beh.node_id] = outcome
         if not outcome.ok:
-            reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
-            self.failure, self.replan_failed = Failure(beh.node_id, reason, outcome.message), False
-            self._failed(beh)
-            self._fall_back(beh)
+            self._failed(beh, outcome)
         self.log(beh.node_id, outcome.message)
+
+    def _failed(self, beh: BehSeq, outcome: Outcome) -> None:
+        """A beh failed in physics: the failure is recorded, the enclosing chooses may fall back, and its hand is
+        to be cleared before a new approach, unless it still holds what the plan has in it (a tool whose use
+        failed is kept for the retry)."""
+        reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
+        self.failure, self.replan_failed = Failure(beh.node_id, reason, outcome.message), False
+        step, sim = self.steps[beh.node_id], self.world.sim
+        kept = step.before.grasp_of(step.arm)
+        self.failed_at = sim.time
+        self.to_clear = None if kept is not None and sim.holds(step.arm, kept.object) else step.arm
+        self._fall_back(beh)
 
     def on_executed_route(self, node: str) -> bool:
         """Whether the beh ``node`` lies on the routes that execution took (or would take) at every choose."""
