@@ -72,7 +72,10 @@ def _perturbation(text: str) -> Any:
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="arms-bt", description="Behaviour-tree executive for two-armed manipulation.")
+    p = _Parser(prog="arms-bt", description="Behaviour-tree executive for two-armed manipulation.",
+                epilog="exit status: 0 success; 1 the task failed or cannot be verified; 2 bad input; 3 internal error; "
+                       "4 an output could not be written at the end (after the outcome is printed); 5 another run holds "
+                       "the outputs' lock; 130 SIGINT, 143 SIGTERM (the arms hold, the report says interrupted)")
     p.add_argument("--version", action="version", version=f"arms-bt {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     c = sub.add_parser("check", help="check task files without loading physics",
