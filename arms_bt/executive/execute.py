@@ -108,7 +108,7 @@ class Executor:
         elif beh.node_id in self.reentered:
             why = self.reentered.pop(beh.node_id)
         elif beh.node_id in self.attempted:
-            lost = self._lost(step, w_est)
+            lost = self._lost(step)
             if lost:  # no retry of this beh can bring it back (the linked group may re-enter earlier): the failure stands
                 return Outcome.failed(Reason.LOST_GRASP, f"not retried: {lost[0][1]} is no longer in the {lost[0][0]} hand",
                                       lost[0][1])
@@ -172,10 +172,13 @@ class Executor:
             sim.step(25)
             yield
 
-    @staticmethod
-    def _lost(step: BehStep, w_est: WorldState) -> list[tuple[str, str]]:
-        """(arm, object) grasps that W_model predicted before ``step`` and W_est no longer shows."""
-        held_now = {(g.arm, g.object) for g in w_est.grasps}
+    def _lost(self, step: BehStep) -> list[tuple[str, str]]:
+        """(arm, object) grasps that W_model predicted before ``step`` and the hands no longer hold.
+
+        Read from the estimator's tactile Gr (both pads on the object) as it is now, without a new noisy
+        estimate: asking costs no random draws, so runs with and without recovery stay alike until it acts.
+        """
+        held_now = set(self.world.sim.held())
         return [(g.arm, g.object) for g in step.before.grasps if (g.arm, g.object) not in held_now]
 
     def reentry(self, linked: LinkedSeq) -> int | None:
@@ -196,7 +199,7 @@ class Executor:
         if failed not in ids or failed not in self.steps:
             return None
         i = ids.index(failed)
-        lost = self._lost(self.steps[failed], self.world.estimate())
+        lost = self._lost(self.steps[failed])
         if not lost:
             return None
         for j in range(i, -1, -1):
