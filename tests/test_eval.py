@@ -257,3 +257,25 @@ def test_eval_into_a_file_instead_of_a_folder_exits_2(tmp_path, capsys):
     out.write_text("")
     assert main(["eval", str(PICK_PLACE), "--seeds", "0", "--out", str(out)]) == 2
     assert "results.txt: not a folder" in capsys.readouterr().err
+
+
+def test_a_second_eval_on_the_same_folder_exits_5_at_once_and_a_read_only_folder_is_refused(tmp_path):
+    from arms_bt.cli import main
+    from arms_bt.evaluation.store import RESULTS
+    from arms_bt.observe.outputs import OutputLock
+
+    out = tmp_path / "out"
+    out.mkdir()
+    task = str(Path(__file__).resolve().parents[1] / "tasks" / "pick_place.task")
+    with OutputLock([out / RESULTS]):  # as a first eval running on it holds it
+        assert main(["eval", task, "--seeds", "0", "--out", str(out)]) == 5
+    assert not (out / RESULTS).exists()
+    locked = tmp_path / "ro"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        if os.access(locked, os.W_OK):  # root writes anywhere: nothing to refuse
+            return
+        assert main(["eval", task, "--seeds", "0", "--out", str(locked)]) == 2
+    finally:
+        locked.chmod(0o700)

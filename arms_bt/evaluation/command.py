@@ -24,8 +24,9 @@ from arms_bt.evaluation.arguments import DEFAULT_TIMEOUT
 from arms_bt.evaluation.jobs import Job, conditions, make_jobs, parse_noises, parse_seeds
 from arms_bt.evaluation.pool import Hook, LocalPool
 from arms_bt.evaluation.progress import Progress
-from arms_bt.evaluation.store import ResultStore
+from arms_bt.evaluation.store import RESULTS, ResultStore, ensure_folder
 from arms_bt.evaluation.summary import groups, markdown
+from arms_bt.observe.outputs import OutputLock, check_outputs
 
 if TYPE_CHECKING:
     from arms_bt.evaluation.ray_backend import RayPool
@@ -59,43 +60,56 @@ def evaluate(jobs: Sequence[Job], out: Path, *, workers: int | None = None, back
         raise InputError(f"--timeout must be more than 0, not {job_timeout:g}")
     if backend not in ("local", "ray"):
         raise InputError(f"--backend must be local or ray, not {backend!r}")
-    store = ResultStore(out)
-    todo = [j for j in jobs if j.key not in store]
-    t0 = time.perf_counter()
-    pool: LocalPool | RayPool | None = None
-    if todo and backend == "ray":
-        from arms_bt.evaluation.ray_backend import RayPool
-
-        pool = RayPool(workers, job_timeout, ray_address)  # a bad address fails here, before anything is shown
-    elif todo:
-        pool = LocalPool(workers or os.cpu_count() or 1, job_timeout, before_job)
-    bar = Progress(len(todo), len(jobs) - len(todo)) if progress else None
-    interrupted = False
-    last_row = [0.0]
-
-    def on_row(row: dict[str, Any]) -> None:
-        store.append(row)
-        last_row[0] = time.perf_counter() - t0
-        if bar is not None:
-            bar.update(row)
-
+    lock = _lock(out)  # a second eval on the same DIR exits at once (exit 5), touching nothing
     try:
-        if pool is not None:
-            pool.run(todo, on_row)
-    except KeyboardInterrupt:
-        interrupted = True
+        store = ResultStore(out)
+        todo = [j for j in jobs if j.key not in store]
+        t0 = time.perf_counter()
+        pool: LocalPool | RayPool | None = None
+        if todo and backend == "ray":
+            from arms_bt.evaluation.ray_backend import RayPool
+
+            pool = RayPool(workers, job_timeout, ray_address)  # a bad address fails here, before anything is shown
+        elif todo:
+            pool = LocalPool(workers or os.cpu_count() or 1, job_timeout, before_job)
+        bar = Progress(len(todo), len(jobs) - len(todo)) if progress else None
+        interrupted = False
+        last_row = [0.0]
+
+        def on_row(row: dict[str, Any]) -> None:
+            store.append(row)
+            last_row[0] = time.perf_counter() - t0
+            if bar is not None:
+                bar.update(row)
+
+        try:
+            if pool is not None:
+                pool.run(todo, on_row)
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            wall = time.perf_counter() - t0
+            if pool is not None:
+                pool.close()
+            if bar is not None:
+                bar.close()
+            store.close()
+        rows = [store.rows[j.key] for j in jobs if j.key in store]
+        outcome = Outcome(rows, len(rows) - (len(jobs) - len(todo)), len(jobs) - len(todo), interrupted, wall,
+                          pool.start_up if pool is not None else None, last_row[0])
+        write_outputs(store, outcome, out, len(jobs))
+        return outcome
     finally:
-        wall = time.perf_counter() - t0
-        if pool is not None:
-            pool.close()
-        if bar is not None:
-            bar.close()
-        store.close()
-    rows = [store.rows[j.key] for j in jobs if j.key in store]
-    outcome = Outcome(rows, len(rows) - (len(jobs) - len(todo)), len(jobs) - len(todo), interrupted, wall,
-                      pool.start_up if pool is not None else None, last_row[0])
-    write_outputs(store, outcome, out, len(jobs))
-    return outcome
+        lock.release()
+
+
+def _lock(out: Path) -> OutputLock:
+    """DIR created if missing and writable (probed), and locked for this eval; InputError or OutputBusy otherwise."""
+    ensure_folder(out)
+    check_outputs([("--out", out / RESULTS)])  # the folder takes a new file (a read-only folder is refused here)
+    lock = OutputLock([out / RESULTS])
+    lock.__enter__()
+    return lock
 
 
 def write_outputs(store: ResultStore, outcome: Outcome, out: Path, total: int) -> str:

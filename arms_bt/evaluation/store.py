@@ -19,14 +19,19 @@ PARQUET = "results.parquet"
 _NESTED = ("routes", "behaviours", "failure_counts", "final_check")  # JSON text in the Parquet copy
 
 
+def ensure_folder(folder: Path) -> None:
+    """The results folder, created if missing; InputError when it is a file or cannot be created."""
+    if folder.exists() and not folder.is_dir():
+        raise InputError(f"--out {folder}: not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out {folder}: cannot create it: {exc.strerror}") from None
+
+
 class ResultStore:
     def __init__(self, folder: Path) -> None:
-        if folder.exists() and not folder.is_dir():
-            raise InputError(f"--out {folder}: not a folder")
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise InputError(f"--out {folder}: cannot create it: {exc.strerror}") from None
+        ensure_folder(folder)
         self.folder = folder
         self.path = folder / RESULTS
         self.rows: dict[str, dict[str, Any]] = {}
