@@ -126,10 +126,7 @@ def deferred() -> Iterator[None]:
         yield
     finally:
         _state.defer -= 1
-        if not _state.defer and _state.pending and not _state.finished:
-            _state.pending = False
-            assert _state.signum is not None
-            raise Interrupted(_state.signum)
+        _raise_pending()
 
 
 def release() -> None:
@@ -138,6 +135,11 @@ def release() -> None:
         return
     _state.start_deferred = False
     _state.defer -= 1
+    _raise_pending()
+
+
+def _raise_pending() -> None:
+    """Out of every deferred section, a signal that came meanwhile is raised now."""
     if not _state.defer and _state.pending and not _state.finished:
         _state.pending = False
         assert _state.signum is not None

@@ -48,7 +48,8 @@ class Monitor:
     """Checks one arm's phase at a time; ``enabled=False`` watches only MuJoCo's warnings (a baseline).
 
     A check runs at every servo update, so it is written for speed: ``begin`` turns the phase's Watch
-    into boolean masks over MuJoCo's geoms, and a check reads the contact list once, as arrays.
+    into boolean masks over MuJoCo's geoms, and a check reads the contact list as arrays (and the hands'
+    grasps through Simulation.held, the one tactile reading of Gr).
     """
 
     def __init__(self, sim: Simulation, enabled: bool = True) -> None:
@@ -69,7 +70,6 @@ class Monitor:
         self.watch = Watch()
         self.latched: Rejection | None = None
         self._mine = self._foreign = np.zeros(m.ngeom, dtype=bool)
-        self._kept: list[tuple[str, NDArray[np.bool_], int, int]] = []  # (object, its geoms' mask, pad a, pad b)
         self._qadr = np.zeros(0, dtype=int)
 
     def _warning_counts(self) -> NDArray[np.int64]:
@@ -82,12 +82,6 @@ class Monitor:
         info = self.sim.scene.arms[arm]
         self._qadr = np.asarray(info.qpos_adr)
         ngeom = len(self._arm_of)
-        pads = sorted(info.pad_geoms)
-        self._kept = []
-        for obj in watch.keeps:
-            mask = np.zeros(ngeom, dtype=bool)
-            mask[list(self.sim.scene.objects[obj].geoms)] = True
-            self._kept.append((obj, mask, pads[0], pads[1]))
         kept = np.isin(self._object_of, [self._objects.index(o) for o in watch.keeps])
         if watch.contact_free:
             self._mine = (self._arm_of == me) | kept  # the arm and what it holds
@@ -110,13 +104,14 @@ class Monitor:
             return self.latched
         if not self.enabled or self.arm is None:
             return None
+        if self.watch.keeps:
+            held = self.sim.held()  # both pads on the object: the tactile Gr that the estimator reads too
+            lost = next((obj for obj in self.watch.keeps if (self.arm, obj) not in held), None)
+            if lost is not None:
+                return Rejection(Reason.LOST_GRASP, lost)
         d = self.sim.data
         pairs = d.contact.geom[: d.ncon]
         a, b = pairs[:, 0], pairs[:, 1]
-        for obj, mask, pad_a, pad_b in self._kept:  # both pads on the object: the estimator's tactile Gr
-            touching = np.concatenate([a[mask[b]], b[mask[a]]])  # geoms in contact with the object
-            if not ((touching == pad_a).any() and (touching == pad_b).any()):
-                return Rejection(Reason.LOST_GRASP, obj)
         bad = (self._mine[a] & self._foreign[b]) | (self._mine[b] & self._foreign[a])
         if bad.any():
             k = int(np.argmax(bad))

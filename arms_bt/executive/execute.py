@@ -31,7 +31,7 @@ from arms_bt.executive.verify import Verifier, unwrap
 from arms_bt.executive.worlds import PhysicalWorld
 from arms_bt.manipulation.behaviour import Outcome
 from arms_bt.reasons import Reason
-from arms_bt.world.state import WorldState, drift
+from arms_bt.world.state import drift
 
 if TYPE_CHECKING:
     from arms_bt.execution.perturb import Perturber
@@ -81,9 +81,6 @@ class Executor:
         self.events.append(Event(self.world.sim.time, node, message))
         if self.on_event is not None:
             self.on_event(self.world.sim.time, node, message)
-
-    def estimate(self) -> WorldState:
-        return self.world.estimate()
 
     def estimate_only(self) -> Generator[None, None, Outcome]:
         """ESTIMATE WORLD STATE outside a beh."""

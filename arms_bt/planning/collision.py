@@ -92,20 +92,22 @@ def _pose(d: mujoco.MjData, i: int, body: bool = False) -> Mat4:
     return T
 
 
-def _local(m: mujoco.MjModel, body: int) -> Mat4:
+def _from(quat: np.ndarray, pos: np.ndarray) -> Mat4:
     T = np.eye(4)
     R = np.empty(9)
-    mujoco.mju_quat2Mat(R, m.body_quat[body])
-    T[:3, :3], T[:3, 3] = R.reshape(3, 3), m.body_pos[body]
+    mujoco.mju_quat2Mat(R, quat)
+    T[:3, :3], T[:3, 3] = R.reshape(3, 3), pos
     return T
+
+
+def _local(m: mujoco.MjModel, body: int) -> Mat4:
+    """A body's pose in its parent's frame."""
+    return _from(m.body_quat[body], m.body_pos[body])
 
 
 def _geom_local(m: mujoco.MjModel, g: int) -> Mat4:
-    T = np.eye(4)
-    R = np.empty(9)
-    mujoco.mju_quat2Mat(R, m.geom_quat[g])
-    T[:3, :3], T[:3, 3] = R.reshape(3, 3), m.geom_pos[g]
-    return T
+    """A geom's pose in its body's frame."""
+    return _from(m.geom_quat[g], m.geom_pos[g])
 
 
 def _row(T: Mat4) -> list[float]:
