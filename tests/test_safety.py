@@ -67,7 +67,7 @@ def test_a_bad_trajectory_is_refused_whole_and_no_sample_reaches_an_actuator(ver
     sim.observers.append(lambda d: sent.append(d.ctrl[adr].copy()))
     try:
         traj = _bad(session, step, kind)
-        outcome = run_to_end(move_arm_using_plan(world, step.arm, traj.q, traj))
+        outcome = run_to_end(move_arm_using_plan(world, step.arm, traj))
     finally:
         sim.observers.pop()
     assert not outcome.ok and outcome.rejection.reason is Reason.UNSAFE and words in outcome.message, outcome.message
@@ -80,7 +80,7 @@ def test_the_verified_trajectory_passes_the_same_check_and_moves_the_arm(verifie
     world = PhysicalWorld(sim, session.estimator, session.ctx)
     world.estimate()
     q_start = world.joint_values(step.arm)
-    outcome = run_to_end(move_arm_using_plan(world, step.arm, step.waypoints, step.path))
+    outcome = run_to_end(move_arm_using_plan(world, step.arm, step.path))
     assert outcome.ok, outcome.message
     assert np.max(np.abs(world.joint_values(step.arm) - step.path.q[-1])) < 0.02
     assert np.max(np.abs(world.joint_values(step.arm) - q_start)) > 0.1
@@ -102,8 +102,7 @@ def test_a_mujoco_warning_mid_motion_latches_a_stop_with_the_arm_held(verified):
     sim.observers.append(instability)
     try:
         q0 = world.joint_values(step.arm)
-        outcome = run_to_end(move_arm_using_plan(world, step.arm, np.vstack([q0, step.path.q[-1]]),
-                                                 time_path(np.vstack([q0, step.path.q[-1]]), step.path.dt)))
+        outcome = run_to_end(move_arm_using_plan(world, step.arm, time_path(np.vstack([q0, step.path.q[-1]]), step.path.dt)))
     finally:
         sim.observers.pop()
     assert not outcome.ok and outcome.rejection.reason is Reason.UNSTABLE and "BADQACC" in outcome.message

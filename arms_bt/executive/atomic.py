@@ -18,7 +18,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from arms_bt.execution.safety import START_BOUND
 from arms_bt.executive.budget import Budget
 from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.idle_arm import IdleMove
@@ -27,7 +26,7 @@ from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
 from arms_bt.manipulation.phases import CONTROL_DT, ArmMotion, Watch
 from arms_bt.planning.collision import PLANNING_MARGIN
 from arms_bt.planning.explain import collision_partner
-from arms_bt.planning.timing import TimingError, Trajectory, reanchored, time_path
+from arms_bt.planning.timing import TimingError, Trajectory, time_path
 from arms_bt.reasons import Reason, Rejection
 from arms_bt.world.interface import World
 from arms_bt.world.state import WorldState
@@ -36,7 +35,6 @@ __all__ = ["generate_manipulation_set", "move_arm_using_plan", "move_for_behavio
 
 MAX_JUMP = 0.9  # [rad] largest joint change allowed along a short Cartesian motion (else the IK flipped)
 IK_RESTARTS = 4
-START_TOL = 1e-4  # [rad] a measured start further than this from the path's start re-anchors the path there
 
 
 def generate_manipulation_set(
@@ -153,28 +151,24 @@ def plan_arm_to_pose(ctx: PlanningContext, world: WorldState, member: Member, bu
 
 
 def move_arm_using_plan(
-    world: World, arm: str, waypoints: np.ndarray, path: Trajectory, keeps: tuple[str, ...] = (),
+    world: World, arm: str, path: Trajectory, keeps: tuple[str, ...] = (),
     idle: IdleMove | None = None,
 ) -> Generator[None, None, Outcome]:
     """MOVE ARM USING PLAN: follow a planned path, touching nothing, with ``keeps`` in the hand throughout.
 
     First the idle arm's move out of the way, where the member has one (executive/idle_arm.py). A path
-    whose start is within START_BOUND of the measured joint state is re-anchored there (the offset faded
-    out over its first half second); one further away is refused by the safety check before anything moves.
+    whose start is within START_BOUND of the measured joint state is re-anchored there (ArmMotion.execute);
+    one further away is refused by the safety check before anything moves.
     """
     if idle is not None:
         stopped = yield from world.perform(ArmMotion(idle.arm, idle.trajectory.q[[0, -1]], idle.trajectory,
                                                      Watch(contact_free=True)))
         if stopped is not None:
             return stopped
-    traj = path
-    q_now = world.joint_values(arm)
-    if START_TOL < np.max(np.abs(q_now - traj.q[0])) <= START_BOUND:
-        traj = reanchored(traj, q_now)
-    stopped = yield from world.perform(ArmMotion(arm, traj.q[[0, -1]], traj, Watch(keeps, contact_free=True)))
+    stopped = yield from world.perform(ArmMotion(arm, path.q[[0, -1]], path, Watch(keeps, contact_free=True)))
     if stopped is not None:
         return stopped
-    return Outcome(True, f"followed {len(traj.q)} samples, {traj.duration:.2f} s")
+    return Outcome(True, f"followed {len(path.q)} samples, {path.duration:.2f} s")
 
 
 def move_for_behavior(world: World, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Generator[None, None, Outcome]:

@@ -29,8 +29,10 @@ from arms_bt.executive.plan import BehStep, Failure, Plan
 from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq, node_path
 from arms_bt.executive.verify import Verifier, unwrap
 from arms_bt.executive.worlds import PhysicalWorld
-from arms_bt.manipulation.behaviour import Outcome
+from arms_bt.manipulation.behaviour import Outcome, lift
+from arms_bt.manipulation.phases import ArmMotion, HandAction, Watch
 from arms_bt.reasons import Reason
+from arms_bt.scene.model import GRIP_OPEN
 from arms_bt.world.state import drift
 
 if TYPE_CHECKING:
@@ -151,10 +153,6 @@ class Executor:
 
     def _clear(self, node: str, arm: str) -> Generator[None, None, None]:
         """Before a new approach: open the hand, lift it clear, and let what it dropped come to rest."""
-        from arms_bt.manipulation.behaviour import lift
-        from arms_bt.manipulation.phases import ArmMotion, HandAction, Watch
-        from arms_bt.scene.model import GRIP_OPEN
-
         sim, world = self.world.sim, self.world
         self.cleared_at = sim.time
         self.log(node, f"recovering: opening the {arm} hand and lifting it clear")

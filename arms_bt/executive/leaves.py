@@ -128,7 +128,7 @@ class MoveArmUsingPlan(_Motion):
     def start(self, ex: Executor) -> Generator[None, None, Outcome]:
         step = ex.step(self.beh)
         grasp = step.before.grasp_of(step.arm)  # what verification predicts this hand holds on the way
-        return atomic.move_arm_using_plan(ex.world, step.arm, step.waypoints, step.path,
+        return atomic.move_arm_using_plan(ex.world, step.arm, step.path,
                                           keeps=(grasp.object,) if grasp else (), idle=step.member.idle)
 
 

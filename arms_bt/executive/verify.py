@@ -146,7 +146,7 @@ class Verifier:
                         continue
                     tried.append(Tried(member.candidate, arm, member.poses.pre, Rejection(Reason.PLANNED)))
                     model = ModelWorld(self.ctx, world)
-                    run_to_end(move_arm_using_plan(model, arm, planned.waypoints, planned.trajectory, idle=member.idle))
+                    run_to_end(move_arm_using_plan(model, arm, planned.trajectory, idle=member.idle))
                     run_to_end(move_for_behavior(model, behaviour, member, beh.objects))
                     yielded += 1
                     self.work.update(Counter(budget.tally()) - accounted)

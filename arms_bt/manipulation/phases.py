@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Literal, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from arms_bt.execution.safety import START_BOUND
 from arms_bt.planning.timing import TimingError, Trajectory, reanchored, time_path
 
 if TYPE_CHECKING:
@@ -29,7 +30,7 @@ __all__ = ["CONTROL_DT", "BEHAVIOUR_SPEED", "ArmMotion", "HandAction", "Phase", 
 CONTROL_DT = 0.002  # [s] trajectories are sampled at the physics step
 BEHAVIOUR_SPEED = 0.5  # [rad/s] joint speed limit of a behaviour's own (contact) motions
 BEHAVIOUR_ACCEL = 1.0  # [rad/s^2]
-ANCHOR_BOUND = 0.01  # [rad] a behaviour motion starting further than this from its first waypoint is timed again
+START_TOL = 1e-4  # [rad] a measured start further than this from a trajectory's first sample is re-anchored
 
 Actuator = Literal["grip", "trigger"]
 
@@ -118,19 +119,20 @@ class ArmMotion:
             pass  # W_model needs only the motion's end; execution meets the error, as it always did
 
     def execute(self, world: PhysicalWorld) -> Iterator[None]:
-        """Track the trajectory; a behaviour's own (untimed) motion starts from where the arm is.
+        """Track the trajectory from where the arm is.
 
-        The expected motion's first waypoint is where W_model left the arm; in physics the phase before
-        (a follow, a settle) may have left it a few centimetres of joint travel away.
+        A start within START_BOUND of the measured joint state (a settle's few milliradians) is
+        re-anchored there: the offset fades out over the first half second, the timing stays. Further
+        off, a behaviour's own (untimed) motion is timed again from the arm (the phase before, a follow
+        say, left it elsewhere); a planned path is left as it is, for the safety check to refuse.
         """
-        if self.timed is None:
-            q_now = world.joint_values(self.arm)
-            off = float(np.max(np.abs(q_now - self.waypoints[0])))
-            if off > ANCHOR_BOUND:  # far (after a follow): timed again from where the arm is
-                moved = np.vstack([q_now, self.waypoints[1:]])
-                return world.track(self.arm, time_path(moved, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL))
-            if off > 1e-4:  # a settle's few milliradians: the timed motion, its start blended in
-                return world.track(self.arm, reanchored(self.trajectory, q_now))
+        q_now = world.joint_values(self.arm)
+        off = float(np.max(np.abs(q_now - self.waypoints[0])))
+        if off > START_BOUND and self.timed is None:
+            moved = np.vstack([q_now, self.waypoints[1:]])
+            return world.track(self.arm, time_path(moved, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL))
+        if START_TOL < off <= START_BOUND:
+            return world.track(self.arm, reanchored(self.trajectory, q_now))
         return world.track(self.arm, self.trajectory)
 
 
