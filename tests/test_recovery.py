@@ -32,7 +32,7 @@ def _events(session: Session, text: str) -> list[dict]:
     return [e for e in session.report.events if text in e["message"]]
 
 
-def test_a_drop_mid_carry_is_noticed_at_once_and_the_block_grasped_again_from_the_table():
+def test_a_drop_mid_carry_is_noticed_at_once_and_the_block_grasped_again_where_it_landed():
     session = _run(PICK_PLACE, 0, DROP)
     r = session.report
     (applied,) = r.perturbations
