@@ -1,7 +1,9 @@
 """Parsing ``.task`` source into a :class:`~arms_bt.dsl.ast.Program`, with located syntax errors.
 
-The grammar is ``task.lark`` (LALR(1), lark's contextual lexer, positions
-propagated). Parsing drives lark's interactive parser so that after a syntax
+The grammar is ``task.lark`` (LALR(1), lark's contextual lexer). A file
+without syntax errors goes through lark's own parse loop with the AST
+builder as its inline transformer (no tree is built). A file with errors is
+parsed again by lark's interactive parser, so that after a syntax
 error it can repair the token stream (insert, delete or replace one token,
 whichever lets most of the following tokens through) and go on: every
 syntax error of a file is reported, in source order, and the rest of the
@@ -26,7 +28,7 @@ import sys
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import lark
 from lark import Lark, Token, Transformer_NonRecursive, Tree
@@ -50,7 +52,7 @@ _MAX_RECOVERIES = 200  # repairs tried, reported or quiet: bounds the cost of a 
 
 _GRAMMAR = Path(__file__).with_name("task.lark")
 _OPTIONS: dict[str, Any] = {
-    "parser": "lalr", "lexer": "contextual", "propagate_positions": True, "maybe_placeholders": True,
+    "parser": "lalr", "lexer": "contextual", "propagate_positions": False, "maybe_placeholders": True,
     "cache_grammar": True,  # the grammar itself too (hypothesis's from_lark in the tests reads it)
 }
 
@@ -64,7 +66,18 @@ def parser_cache_file() -> Path:
 
 @functools.lru_cache(maxsize=1)
 def get_parser() -> Lark:
-    """The one parser for ``task.lark``: loaded from the cache file, or built and then written there.
+    """The one parser for ``task.lark``, building lark trees (the recovering parse, tests' generators)."""
+    return _load()
+
+
+@functools.lru_cache(maxsize=1)
+def _ast_parser() -> Lark:
+    """The same grammar with :class:`_ToAst` as lark's inline transformer: a clean file straight to the AST."""
+    return _load(_ToAst())
+
+
+def _load(transformer: Any = None) -> Lark:
+    """``task.lark``'s parser: loaded from the cache file, or built and then written there.
 
     lark checks the file's hash of the grammar and options itself (and builds afresh when they differ);
     a new file is written under a name of this process and renamed, so that parallel processes never
@@ -72,15 +85,16 @@ def get_parser() -> Lark:
     """
     path = parser_cache_file()
     if path.is_file():
-        return Lark.open(str(_GRAMMAR), cache=str(path), **_OPTIONS)
+        return Lark.open(str(_GRAMMAR), cache=str(path), transformer=transformer, **_OPTIONS)
     tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        parser = Lark.open(str(_GRAMMAR), cache=str(tmp), **_OPTIONS)
+        parser = Lark.open(str(_GRAMMAR), cache=str(tmp), transformer=transformer, **_OPTIONS)
         os.replace(tmp, path)
         return parser
     except OSError:  # a read-only or missing cache folder: no cache
-        return Lark.open(str(_GRAMMAR), **{k: v for k, v in _OPTIONS.items() if k != "cache_grammar"})
+        options = {k: v for k, v in _OPTIONS.items() if k != "cache_grammar"}
+        return Lark.open(str(_GRAMMAR), transformer=transformer, **options)
 
 
 @functools.lru_cache(maxsize=1)
@@ -95,8 +109,16 @@ def lex_all(source: str) -> Iterator[Token]:
 
 
 def _span(item: Any) -> a.Span:
-    """The span of a token or of a rule's ``meta``."""
+    """The span of a token."""
     return a.Span(item.line, item.column, item.end_line, item.end_column, item.start_pos, item.end_pos)
+
+
+def _name(token: Token) -> a.Name:
+    return a.Name(str(token), _span(token))
+
+
+def _maybe_name(token: Token | None) -> a.Name | None:
+    return None if token is None else _name(token)
 
 
 def _split_number(raw: str) -> tuple[int | float, str | None]:
@@ -108,80 +130,103 @@ def _split_number(raw: str) -> tuple[int | float, str | None]:
     return value, unit
 
 
-class _ToAst(Transformer_NonRecursive):  # type: ignore[type-arg]
-    """Parse tree to AST dataclasses, bottom-up and without recursion.
+class _Block(NamedTuple):
+    """A ``{ ... }`` block: its statements and its braces (for the span of the statement that holds it)."""
 
-    Each method takes ``(meta, children)`` as ``v_args(meta=True)`` would pass
-    them, but called directly: lark's v_args builds a wrapper per node visited
-    (a tenth of a 10,000-line file's parse).
+    stmts: tuple[a.Stmt, ...]
+    close: Token
+
+
+def _end(item: Any) -> tuple[int, int, int] | None:
+    """Where a child of a rule ends (line, column, offset); ``None`` for an absent or empty one."""
+    if item is None or item == ():
+        return None
+    if isinstance(item, Token):
+        return item.end_line, item.end_column, item.end_pos  # type: ignore[return-value]  # always set by the lexer
+    if isinstance(item, _Block):
+        return _end(item.close)
+    if isinstance(item, tuple):
+        return _end(item[-1])
+    span = item.span
+    return span.end_line, span.end_column, span.end
+
+
+def _cover(children: list[Any]) -> a.Span:
+    """The span of a rule kept whole (``!`` in task.lark): from its first token, a keyword or a name, to the end of
+    its last child present. Computed here rather than by lark's ``propagate_positions``, which was a quarter of a
+    long file's parse."""
+    first = children[0]
+    end = next(e for e in map(_end, reversed(children)) if e is not None)
+    return a.Span(first.line, first.column, end[0], end[1], first.start_pos, end[2])
+
+
+class _ToAst(Transformer_NonRecursive):  # type: ignore[type-arg]
+    """Parse tree to AST dataclasses, bottom-up and without recursion; also lark's inline transformer of a clean
+    parse (:func:`_parse_clean`), which builds no tree at all.
+
+    Each method takes a rule's children, as lark's inline transformer passes them (the rules marked ``!`` with their
+    keywords and brackets). Tokens are not visited: the rules that hold them convert them.
     """
+
+    __visit_tokens__ = False
 
     def _call_userfunc(self, tree: Tree[Token], new_children: list[Any] | None = None) -> Any:
         children = new_children if new_children is not None else tree.children
         f = getattr(self, tree.data, None)
         if f is None:
             return self.__default__(tree.data, children, tree.meta)
-        return f(tree.meta, children)
+        return f(children)
 
-    def name(self, meta: Any, children: list[Token]) -> a.Name:
-        return a.Name(str(children[0]), _span(children[0]))
+    def names(self, children: list[Token]) -> tuple[a.Name, ...]:
+        return tuple(map(_name, children))
 
-    def names(self, meta: Any, children: list[a.Name]) -> tuple[a.Name, ...]:
-        return tuple(children)
-
-    def value(self, meta: Any, children: list[Token]) -> Token:
-        return children[0]
-
-    def option(self, meta: Any, children: list[Any]) -> a.Option:
+    def option(self, children: list[Token]) -> a.Option:
         key, token = children
-        raw = str(token)
+        raw, span = str(token), _span(key).cover(_span(token))
         if token.type == "NUMBER" and raw:
             value, unit = _split_number(raw)
-            return a.Option(key, raw, value, unit, _span(meta))
-        return a.Option(key, raw, raw, None, _span(meta))
+            return a.Option(_name(key), raw, value, unit, span)
+        return a.Option(_name(key), raw, raw, None, span)
 
-    def options(self, meta: Any, children: list[a.Option]) -> tuple[a.Option, ...]:
+    def options(self, children: list[a.Option]) -> tuple[a.Option, ...]:
         return tuple(children)
 
-    def arm(self, meta: Any, children: list[a.Name]) -> a.Name:
-        return children[0]
+    def block(self, children: list[Any]) -> _Block:
+        return _Block(tuple(children[1:-1]), children[-1])
 
-    def block(self, meta: Any, children: list[a.Stmt]) -> tuple[a.Stmt, ...]:
-        return tuple(children)
+    def estimate(self, children: list[Any]) -> a.Estimate:
+        return a.Estimate(_cover(children), children[1] or ())
 
-    def estimate(self, meta: Any, children: list[Any]) -> a.Estimate:
-        return a.Estimate(_span(meta), children[0] or ())
+    def beh(self, children: list[Any]) -> a.Beh:
+        _, name, _, objects, _, _, arm, options = children
+        return a.Beh(_name(name), objects or (), _maybe_name(arm), options or (), _cover(children))
 
-    def beh(self, meta: Any, children: list[Any]) -> a.Beh:
-        name, objects, arm, options = children
-        return a.Beh(name, objects or (), arm, options or (), _span(meta))
+    def seq(self, children: list[Any]) -> a.Seq:
+        return a.Seq(children[1].stmts, children[2] or (), _cover(children))
 
-    def seq(self, meta: Any, children: list[Any]) -> a.Seq:
-        return a.Seq(children[0], children[1] or (), _span(meta))
+    def linked(self, children: list[Any]) -> a.Linked:
+        return a.Linked(children[1].stmts, children[2] or (), _cover(children))
 
-    def linked(self, meta: Any, children: list[Any]) -> a.Linked:
-        return a.Linked(children[0], children[1] or (), _span(meta))
+    def choose(self, children: list[Any]) -> a.Choose:
+        return a.Choose(children[1].stmts, children[2] or (), _cover(children))
 
-    def choose(self, meta: Any, children: list[Any]) -> a.Choose:
-        return a.Choose(children[0], children[1] or (), _span(meta))
+    def route(self, children: list[Any]) -> a.Route:
+        return a.Route(_name(children[1]), children[2].stmts, children[3] or (), _cover(children))
 
-    def route(self, meta: Any, children: list[Any]) -> a.Route:
-        return a.Route(children[0], children[1], children[2] or (), _span(meta))
+    def call(self, children: list[Any]) -> a.Call:
+        return a.Call(_name(children[0]), children[2] or (), children[4] or (), _cover(children))
 
-    def call(self, meta: Any, children: list[Any]) -> a.Call:
-        return a.Call(children[0], children[1] or (), children[2] or (), _span(meta))
+    def task(self, children: list[Any]) -> a.Task:
+        return a.Task(_name(children[1]), children[2].stmts, _cover(children))
 
-    def task(self, meta: Any, children: list[Any]) -> a.Task:
-        return a.Task(children[0], children[1], _span(meta))
+    def define(self, children: list[Any]) -> a.Define:
+        return a.Define(_name(children[1]), children[3] or (), children[5].stmts, _cover(children))
 
-    def define(self, meta: Any, children: list[Any]) -> a.Define:
-        return a.Define(children[0], children[1] or (), children[2], _span(meta))
-
-    def scene(self, meta: Any, children: list[Token]) -> a.Name:
+    def scene(self, children: list[Token]) -> a.Name:
         token = children[0]
         return a.Name(str(token)[1:-1], _span(token))
 
-    def start(self, meta: Any, children: list[Any]) -> list[Any]:
+    def start(self, children: list[Any]) -> list[Any]:
         return list(children)
 
 
@@ -438,12 +483,25 @@ def parse_source(source: str, path: Path | str = "<string>") -> ParseResult:
     braces: BraceScan = scan_braces(source, shown, index)
     recovering = _Recovering(source, shown, index, braces.stray)
     with _no_cyclic_gc():
-        tree = recovering.run()
-        items = _ToAst().transform(tree) if tree is not None else []
+        items = _parse_clean(source) if not braces.diagnostics else None
+        if items is None:
+            tree = recovering.run()
+            items = _ToAst().transform(tree) if tree is not None else []
     end = len(source) if recovering.eof_wants_brace else -1
     errors = [d for d in recovering.diags if not _explained(d, braces, end)]
     diags = sort_diagnostics([*braces.diagnostics, *errors])
     return ParseResult(_program(items, source, path), diags, tuple(recovering.repairs))
+
+
+def _parse_clean(source: str) -> list[Any] | None:
+    """The top-level items of a file without syntax errors, by lark's own parse loop and inline transformer (3x
+    faster than feeding the interactive parser token by token and transforming its tree, which only recovery
+    needs); ``None`` at the first error, for the recovering parse."""
+    try:
+        items: list[Any] = _ast_parser().parse(source)  # type: ignore[assignment]  # the transformer's start()
+        return items
+    except UnexpectedInput:
+        return None
 
 
 @contextlib.contextmanager

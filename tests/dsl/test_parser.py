@@ -156,3 +156,22 @@ def test_walk_is_iterative_and_in_order() -> None:
     program = parse('scene "s"\ntask t { seq { estimate linked { beh a(x) } } estimate }\n')
     kinds = [(type(s).__name__, d) for s, d in a.walk(program.tasks[0])]
     assert kinds == [("Seq", 1), ("Estimate", 2), ("Linked", 2), ("Beh", 3), ("Estimate", 1)]
+
+
+def test_a_clean_file_parses_to_the_same_program_as_the_recovering_parser() -> None:
+    """A file without syntax errors takes lark's fast loop (inline transformer, spans from the rules' own tokens);
+    the recovering parse of the same text (lark's tree, then the transformer) must give the same AST, spans and all.
+    """
+    from pathlib import Path
+
+    from arms_bt.dsl.diagnostics import LineIndex
+    from arms_bt.dsl.parser import _parse_clean, _Recovering, _ToAst
+
+    root = Path(__file__).resolve().parents[2]
+    sources = [p.read_text() for p in sorted((root / "tasks").glob("*.task"))]
+    sources.append('task t { estimate\n beh f() seq { } with a=1, b=x\n choose { route r { g(a, b) with c=2cm } } }\n')
+    for source in sources:
+        fast = _parse_clean(source)
+        slow = _ToAst().transform(_Recovering(source, "x", LineIndex(source)).run())
+        assert fast is not None and fast == slow
+    assert _parse_clean("task t { beh f( }") is None
