@@ -161,6 +161,8 @@ def _finish(state: _State, report: Report, report_path: Path | None, writes: lis
     if recorder is not None:
         try:
             recorder.close()
+        except OSError as exc:  # the file could not be written (Recorder.close says which and why)
+            writes.append(exc)
         except Exception as exc:  # rerun's own failure to write: an output failure, not the task's
             writes.append(OSError(f"the recording: {exc}"))
     signum = interrupts.received()

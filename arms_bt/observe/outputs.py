@@ -1,7 +1,8 @@
 """Output files of a command: checked before any work, locked while written, replaced whole.
 
 - :func:`check_outputs`: each output's folder exists and takes a new file
-  (probed by creating one, which also holds for root and read-only mounts);
+  (probed by creating one, which also holds for root and read-only mounts)
+  and its device has at least ``MIN_FREE`` free;
   the output is not a folder, a device, a pipe or a socket, not an input
   file, and no two outputs are one file. A symlink is written through: the
   file it points to is the output.
@@ -27,7 +28,7 @@ from types import TracebackType
 
 from arms_bt.errors import InputError, OutputBusy
 
-__all__ = ["OutputLock", "check_outputs", "write_atomic"]
+__all__ = ["MIN_FREE", "OutputLock", "check_outputs", "free_bytes", "write_atomic"]
 
 
 def _kind(mode: int) -> str | None:
@@ -43,6 +44,18 @@ def _kind(mode: int) -> str | None:
     if stat.S_ISSOCK(mode):
         return "a socket"
     return "not a regular file"
+
+
+MIN_FREE = 1 << 20  # [bytes] free on an output's device, checked before any work (a run's recording takes several MB)
+
+
+def free_bytes(folder: Path) -> int | None:
+    """Bytes free to this user on the device holding ``folder`` (None where that cannot be read)."""
+    try:
+        st = os.statvfs(folder)
+    except (OSError, AttributeError):  # no statvfs (Windows) or a file system that does not say
+        return None
+    return st.f_bavail * st.f_frsize
 
 
 def _same(a: Path, b: Path) -> bool:
@@ -84,6 +97,10 @@ def check_outputs(outputs: Sequence[tuple[str, Path | None]], inputs: Sequence[P
             raise InputError(f"{option} {path}: cannot write in the folder {path.parent}: {exc.strerror or exc}") from None
         os.close(fd)
         os.unlink(probe)
+        free = free_bytes(folder)
+        if free is not None and free < MIN_FREE:
+            raise InputError(f"{option} {path}: the device holding {path.parent} is full ({free:,} bytes free; "
+                             f"an output needs at least {MIN_FREE >> 20} MiB)")
         if st is not None and not os.access(target, os.W_OK):
             raise InputError(f"{option} {path}: the file exists and is read-only")
         targets.append((option, path, target))

@@ -36,6 +36,7 @@ import rerun.blueprint as rrb
 
 from arms_bt.executive.plan import BehStep, Plan
 from arms_bt.executive.tree import node_path
+from arms_bt.observe.outputs import free_bytes
 from arms_bt.reasons import Reason
 from arms_bt.scene.model import SceneModel
 
@@ -50,6 +51,7 @@ GEOM_COLOUR = (190, 190, 205)
 FLUSH_PERIOD = 1.0  # [s] of simulated time between flushes to disk (or to the viewer)
 STILL = 1e-5  # [m, and quaternion components] a body within this of its last sent pose is not sent again
 FLUSH_DEADLINE = 2.0  # [s] of wall time one flush may wait
+FULL = 64 << 10  # [bytes] a device with less than this free when the file writer stops is said to be full
 VIEWER_PORT = 9876  # rerun's default, where rr.spawn() starts the viewer
 
 
@@ -69,7 +71,8 @@ class Recorder:
                  name: str = "arms-bt") -> None:
         self.rec = rr.RecordingStream("arms-bt", recording_id=name)
         self.viewer_problem: str | None = None  # why the viewer (--spawn) did not take the recording, if so
-        self._spawned = spawn
+        self.write_problem: str | None = None  # why the file (--rerun) could not be written, if so
+        self._spawned, self._path = spawn, path
         if spawn and not _has_display():
             self._viewer_gone("the rerun viewer cannot start: no display (DISPLAY and WAYLAND_DISPLAY are unset)")
         elif spawn:
@@ -105,14 +108,28 @@ class Recorder:
             self.viewer_problem = why
             print(f"arms-bt: {why}; going on without it (the report is still written)", file=sys.stderr)
 
+    def _write_failed(self, exc: RuntimeError) -> None:
+        """rerun's file writer stopped (it logs why and ends its thread; the SDK only says "File-writer thread shut
+        down prematurely", and a flush without a deadline would wait for it for ever): say why, once, send nothing
+        more, and let :meth:`close` raise it (exit 4 after the outcome)."""
+        if self.write_problem is None:
+            free = free_bytes((self._path or Path(".")).resolve().parent)
+            why = f"its device is full ({free:,} bytes free)" if free is not None and free < FULL else str(exc)
+            self.write_problem = f"the recording {self._path} could not be written whole: {why}"
+            print(f"arms-bt: {self.write_problem}; going on without it (the report is still written)", file=sys.stderr)
+
     def sync(self, deadline: float = FLUSH_DEADLINE) -> None:
         """Send the buffered poses and wait (at most ``deadline`` seconds) until the file or viewer has them."""
         self.flush()
+        if self.write_problem is not None:
+            return
         try:
             self.rec.flush(timeout_sec=deadline if self.viewer_problem is None else 0.0)
-        except RuntimeError:  # rerun: "Flush timed out"
-            self._viewer_gone("the rerun viewer does not take the recording (it failed or was closed)" if self._spawned
-                              else f"the recording could not be flushed within {deadline:g} s")
+        except RuntimeError as exc:  # rerun: "Flush timed out", or its file writer stopped
+            if self._spawned:
+                self._viewer_gone("the rerun viewer does not take the recording (it failed or was closed)")
+            else:
+                self._write_failed(exc)
 
     def _body_path(self, b: int) -> str:
         name = mujoco.mj_id2name(self.scene.model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
@@ -159,6 +176,8 @@ class Recorder:
             self.sync()
 
     def flush(self) -> None:
+        if self.write_problem is not None:
+            self._times, self._pos, self._quat = [], [], []
         if not self._times:
             return
         times = np.array(self._times)
@@ -222,9 +241,11 @@ class Recorder:
                 labels=[f"{t.arm} {t.candidate}: {o if o == 'chosen' else t.outcome}" for t, o in zip(tried, outcomes)]))
 
     def close(self) -> None:
-        """Flush (with a deadline) and close: the file gets its footer."""
+        """Flush (with a deadline) and close: the file gets its footer. OSError if the file could not be written."""
         self.sync()
         self.rec.disconnect()
+        if self.write_problem is not None:
+            raise OSError(self.write_problem)
 
 
 def _has_display() -> bool:

@@ -114,6 +114,46 @@ def test_a_report_that_cannot_be_written_at_the_end_is_exit_4_after_the_outcome(
     assert "an output could not be written" in out.err and "No space left" in out.err
 
 
+@pytest.fixture
+def tiny_device(tmp_path):
+    """A 256 KiB tmpfs (mounting needs root: skipped elsewhere), unmounted afterwards."""
+    mount = tmp_path / "tiny"
+    mount.mkdir()
+    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(mount)],
+                                           capture_output=True).returncode != 0:
+        pytest.skip("mounting a small tmpfs needs root")
+    try:
+        yield mount
+    finally:
+        subprocess.run(["umount", "-l", str(mount)], capture_output=True)
+
+
+def test_outputs_on_a_full_device_are_refused_before_any_work(tiny_device):
+    (tiny_device / "fill").write_bytes(b"\0" * (200 << 10))  # under 1 MiB left
+    for option in ("--report", "--rerun"):
+        done = arms_bt("verify", str(TASK), option, str(tiny_device / "out"))
+        assert done.returncode == 2 and "verified" not in done.stdout
+        assert f"{option} {tiny_device / 'out'}: the device holding {tiny_device} is full" in done.stderr
+        assert not (tiny_device / "out").exists()
+
+
+def test_a_recording_that_fills_its_device_mid_run_is_exit_4_after_the_outcome(tiny_device, tmp_path, monkeypatch,
+                                                                                 capsys):
+    """The device has room at the start (the 1 MiB minimum lowered for the test) but not for the whole recording
+    (about 0.5 MB): rerun's file writer stops; the run goes on without it, the outcome is printed, the report says
+    success, and the exit status is 4 naming the recording and the full device."""
+    import arms_bt.observe.outputs as outputs
+    from arms_bt.cli import main
+
+    monkeypatch.setattr(outputs, "MIN_FREE", 0)
+    report, rrd = tmp_path / "r.json", tiny_device / "r.rrd"
+    assert main(["run", str(TASK), "--report", str(report), "--rerun", str(rrd)]) == 4
+    out = capsys.readouterr()
+    assert "ran pick_place (seed 0): success" in out.out
+    assert f"an output could not be written: the recording {rrd} could not be written whole: its device is full" in out.err
+    assert read_report(report)["status"] == "success"
+
+
 def test_render_writes_its_picture_whole_and_never_over_its_input_report(tmp_path):
     out = tmp_path / "t.dot"
     assert arms_bt("render", str(TASK), "-o", str(out)).returncode == 0
