@@ -211,3 +211,47 @@ def test_spawn_without_a_display_says_so_keeps_the_report_and_exits_normally(tmp
     assert "the rerun viewer cannot start: no display" in done.stderr and "ran pick_place" in done.stdout
     assert read_report(report)["status"] == "success"
     assert time.monotonic() - start < 60  # the run's own time: no wait for a viewer, no flush without a deadline
+
+
+def test_fmt_in_a_read_only_folder_formats_the_file_in_place(tmp_path):
+    """The folder takes no new file (for a user other than root): the temporary copy goes to the system's temporary
+    folder and the file, writable itself, is rewritten in place."""
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    f = folder / "a.task"
+    f.write_bytes(MESSY)
+    folder.chmod(0o555)
+    try:
+        done = arms_bt("fmt", str(f))
+        assert done.returncode == 0, done.stderr
+        assert f.read_bytes() != MESSY and arms_bt("fmt", "--check", str(f)).returncode == 0
+        assert sorted(p.name for p in folder.iterdir()) == ["a.task"]
+    finally:
+        folder.chmod(0o755)
+
+
+def test_many_writers_of_one_report_never_leave_or_read_a_partial_file(tmp_path):
+    """The issue's stress test (29 of 1,000 writes failed with one fixed PATH.tmp): 8 threads write 125 reports
+    each to one path while a reader reads it; every write succeeds, every read is a whole report, and no
+    temporary file is left."""
+    import json
+    from concurrent.futures import ThreadPoolExecutor
+
+    from arms_bt.observe.report import Report
+
+    path = tmp_path / "r.json"
+    Report(task="t", file="t.task", command="run", seed=0, noise=0.0).write(path)
+
+    def writer(k: int) -> int:
+        for i in range(125):
+            Report(task=f"t{k}", file="t.task", command="run", seed=i, noise=0.001 * i).write(path)
+        return 125
+
+    with ThreadPoolExecutor(8) as pool:
+        futures = [pool.submit(writer, k) for k in range(8)]
+        reads = 0
+        while not all(f.done() for f in futures):
+            assert json.loads(path.read_text())["task"].startswith("t")
+            reads += 1
+        assert sum(f.result() for f in futures) == 1000
+    assert reads > 0 and sorted(p.name for p in tmp_path.iterdir()) == ["r.json"]
