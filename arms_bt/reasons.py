@@ -41,6 +41,8 @@ class Reason(Enum):
     REPLAN_FAILED = "re-planning failed"
     # execution: what the monitor saw while a motion ran, or what the safety check refused before it
     LOST_GRASP = "lost grasp"
+    SLIPPED = "slipped in the hand"
+    SOCKET_OFF = "socket off the nut"
     UNPLANNED_CONTACT = "unplanned contact"
     TRACKING = "tracking error"
     UNSTABLE = "physics unstable"

@@ -128,3 +128,16 @@ def test_ten_millimetres_of_noise_near_the_tray_still_picks_and_places():
     """Seed 4 puts the block by the tray: one 10 mm look put it into the tray's wall; four looks of it at rest do not."""
     session = _run(PICK_PLACE, 4, noise=0.01)
     assert session.report.status == "success" and session.report.final_check[0]["ok"]
+
+
+def test_a_socket_pushed_off_the_nut_mid_turn_stops_the_behaviour_and_says_so():
+    """The driver is pushed 15 mm sideways while the socket turns the nut: the socket watch (W_est's seat against the
+    nut's axis, the float's compression) stops MOVE FOR BEHAVIOR with "socket off the nut" well before the
+    trigger's 8 s deadline would have, and the failure names it."""
+    behaviour = "remove_nut(impact, nut) arm right/MOVE FOR BEHAVIOR"
+    session = _run(ROOT / "tasks" / "remove_nut.task", 3, f"move:impact:0.015,0,0@before={behaviour}+2.0")
+    r = session.report
+    off = _events(session, "socket off the nut")
+    assert off and off[-1]["node"].endswith("route direct/linked/" + behaviour), off
+    assert 0.0 < off[0]["time"] - r.perturbations[0]["time"] < 1.0
+    assert r.status == "failure"

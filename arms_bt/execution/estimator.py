@@ -30,6 +30,7 @@ SLIP_DISTANCE = 0.002  # [m] an in-hand sample this far from the mean (beyond no
 SLIP_ANGLE = 0.03  # [rad]
 RESTING_SPEED = 0.01  # [m/s] an object slower than this, touching a surface, rests on it
 IN_HAND_GAIN = 0.1  # weight of a new in-hand sample once the filter has ten
+EQUIVALENT_LOOKS = 19  # an exponential average of gain 0.1 has the noise of a mean of 2 / gain - 1 looks
 RESTING_LOOKS = 4  # looks averaged for an object at rest on a support (a still scene is seen over several frames)
 
 
@@ -95,6 +96,14 @@ class Estimator:
             acc.add(sample)
             kept[name] = acc
         self._in_hand = kept
+
+    def in_hand(self, name: str) -> tuple[np.ndarray, float] | None:
+        """A held object's filtered offset T_site_object in its hand and that offset's sigma [m] per axis (the noise
+        of one look over the square root of the looks it weighs: EQUIVALENT_LOOKS at most); None if not held."""
+        acc = self._in_hand.get(name)
+        if acc is None:
+            return None
+        return acc.mean(), self.noise / float(np.sqrt(min(acc.n, EQUIVALENT_LOOKS)))
 
     def estimate(self) -> WorldState:
         sim, scene = self.sim, self.sim.scene

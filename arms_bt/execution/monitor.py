@@ -8,6 +8,8 @@ perturbation's own record, and gives the first violation as a
 :class:`~arms_bt.reasons.Rejection`:
 
 - ``LOST_GRASP``: an object the phase keeps is no longer held by the hand;
+- ``SLIPPED``: where the phase watches slip, a kept object's in-hand offset in W_est has moved from its
+  value when the phase began by more than SLIP_BOUND / SLIP_ANGLE_BOUND beyond six sigmas of noise;
 - ``UNPLANNED_CONTACT``: during a contact-free (planned) motion the arm, or
   what it holds, touches something other than its own hand's object; during
   a behaviour's own motion the arm touches the other arm or a movable object
@@ -24,13 +26,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from arms_bt.errors import ArmsBtError
+from arms_bt.execution.estimator import ORIENTATION_NOISE_PER_METRE, Estimator
 from arms_bt.execution.sim import Simulation
 from arms_bt.manipulation.phases import Watch
 from arms_bt.reasons import Reason, Rejection
+from arms_bt.world.pose import angle_between, distance
 
 __all__ = ["TRACKING_BOUND", "Monitor", "MotionStopped"]
 
 TRACKING_BOUND = 0.25  # [rad] commanded sample minus measured joint value, beyond which the arm is not following
+SLIP_BOUND = 0.01  # [m] an object watched for slip may move this far in the hand (beyond the estimate's noise)
+SLIP_ANGLE_BOUND = 0.1  # [rad] and turn this far
 _LATCHING = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC,
              mujoco.mjtWarning.mjWARN_CONTACTFULL, mujoco.mjtWarning.mjWARN_CNSTRFULL)
 
@@ -52,8 +58,9 @@ class Monitor:
     grasps through Simulation.held, the one tactile reading of Gr).
     """
 
-    def __init__(self, sim: Simulation, enabled: bool = True) -> None:
-        self.sim, self.enabled = sim, enabled
+    def __init__(self, sim: Simulation, enabled: bool = True, estimator: Estimator | None = None) -> None:
+        self.sim, self.enabled, self.estimator = sim, enabled, estimator
+        self._slip_from: dict[str, NDArray[np.float64]] = {}  # object -> its in-hand offset when the phase began
         m, scene = sim.model, sim.scene
         self._arm_of = np.full(m.ngeom, -1)
         self._object_of = np.full(m.ngeom, -1)
@@ -78,6 +85,12 @@ class Monitor:
     def begin(self, arm: str, watch: Watch) -> None:
         """The phase that starts now: its masks of what is the arm's own and what it must not touch."""
         self.arm, self.watch = arm, watch
+        self._slip_from = {}
+        if watch.slip and self.estimator is not None:
+            for obj in watch.keeps:
+                now = self.estimator.in_hand(obj)
+                if now is not None:
+                    self._slip_from[obj] = now[0]
         me = self._arms.index(arm)
         info = self.sim.scene.arms[arm]
         self._qadr = np.asarray(info.qpos_adr)
@@ -109,6 +122,10 @@ class Monitor:
             lost = next((obj for obj in self.watch.keeps if (self.arm, obj) not in held), None)
             if lost is not None:
                 return Rejection(Reason.LOST_GRASP, lost)
+        if self._slip_from:
+            slipped = self._slipped()
+            if slipped is not None:
+                return slipped
         d = self.sim.data
         pairs = d.contact.geom[: d.ncon]
         a, b = pairs[:, 0], pairs[:, 1]
@@ -122,6 +139,19 @@ class Monitor:
             j = int(np.argmax(err))
             if err[j] > TRACKING_BOUND:
                 return Rejection(Reason.TRACKING, f"joint {j + 1} {err[j]:.2f} rad behind")
+        return None
+
+    def _slipped(self) -> Rejection | None:
+        assert self.estimator is not None
+        for obj, T0 in self._slip_from.items():
+            now = self.estimator.in_hand(obj)
+            if now is None:
+                continue  # not held any more: LOST_GRASP says so
+            T, sigma = now
+            moved, turned = distance(T0, T), angle_between(T0, T)
+            if moved > SLIP_BOUND + 6 * sigma or turned > SLIP_ANGLE_BOUND + 6 * ORIENTATION_NOISE_PER_METRE * sigma:
+                return Rejection(Reason.SLIPPED, f"{obj} moved {moved * 1000:.0f} mm and turned {np.degrees(turned):.0f} deg "
+                                                 f"in the {self.arm} hand")
         return None
 
     def _name(self, g: int) -> str:

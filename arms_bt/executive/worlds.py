@@ -82,7 +82,7 @@ class PhysicalWorld:
     def __init__(self, sim: Simulation, estimator: Estimator, ctx: PlanningContext | None = None,
                  monitor: bool = True) -> None:
         self.sim, self.estimator, self.ctx = sim, estimator, ctx  # ctx: the robot's kinematics, for corrections
-        self.monitor = Monitor(sim, enabled=monitor)
+        self.monitor = Monitor(sim, enabled=monitor, estimator=estimator)
         self.last_estimate: WorldState | None = None  # W_est as the executive last estimated it
 
     def resolve(self, arm: str, targets: list[Mat4], q_seed: NDArray[np.float64]) -> list[NDArray[np.float64]] | None:
@@ -112,6 +112,7 @@ class PhysicalWorld:
         try:
             for _ in phase.execute(self):
                 self.estimator.observe()  # the hands are watched while they move
+                self.check()  # what that look shows (a slip), at once
                 yield
         except MotionStopped as stop:
             if stop.moving:

@@ -63,13 +63,16 @@ class Watch:
     ``contact_free``: the arm and what it holds may touch nothing else (a planned transit motion);
     ``touches``: otherwise, the movable objects this arm may touch (a behaviour's own objects: its
     motion touches them, and fixtures and surfaces, by design), and never the other arm; None: no
-    contact is watched (a hand cleared after a failure, two hands meeting at one object). The arm's
-    tracking of its trajectory and MuJoCo's own warnings are watched in every phase.
+    contact is watched (a hand cleared after a failure, two hands meeting at one object); ``slip``: the
+    kept objects must also stay where they sit in the hand (W_est's in-hand offset, against its value
+    when the phase began: a tool that works only as it was grasped). The arm's tracking of its
+    trajectory and MuJoCo's own warnings are watched in every phase.
     """
 
     keeps: tuple[str, ...] = ()
     contact_free: bool = False
     touches: frozenset[str] | None = frozenset()
+    slip: bool = False
 
 
 class Phase(Protocol):

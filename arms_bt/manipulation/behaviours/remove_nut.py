@@ -55,6 +55,7 @@ RUN_OUT = PRESS + 0.006  # [m] the follow ends this far past the thread's length
 CORRECT_EVERY = 25  # slices of 10 steps (0.5 s) between corrections of the follow from W_est
 TRIGGER_DEADLINE = 8.0  # [s] of pressing before the behaviour gives up (9 turns take about 3.3 s)
 CLEAR_OF_TIP = 0.005  # [m] a removed nut is at least this far past the bolt's tip, along its axis
+OFF_NUT_TIME = 0.2  # [s] the float out this long, while the nut is on its thread, means the socket came off it
 
 
 class RemoveNut(Behaviour):
@@ -126,7 +127,7 @@ class SeatAndFollow:
     @property
     def watch(self) -> phases.Watch:
         """The driver must stay in the hand while it seats and turns the nut."""
-        return phases.Watch((self.tool,), touches=frozenset((self.tool, self.nut)))
+        return phases.Watch((self.tool,), touches=frozenset((self.tool, self.nut)), slip=True)
 
     def simulate(self, world: ModelWorld) -> None:
         world.set_arm(self.arm, self.planned[-1])
@@ -143,14 +144,17 @@ class SeatAndFollow:
         start = thread.rise(sim.data)
         sim.data.ctrl[info.hand_ctrl("trigger")] = model.TRIGGER_EXTENDED
         t_end, k = sim.time + TRIGGER_DEADLINE, 0
+        socket = SocketWatch(world, self.arm, self.tool, self.nut)
         while sim.time < t_end and not thread.released:
-            back = thread.rise(sim.data) - start + max(0.0, drive.alignment(sim.data)[2] - PRESS)
+            press = drive.alignment(sim.data)[2]  # the float's compression: the push on the nut, as a wrist sensor reads it
+            back = thread.rise(sim.data) - start + max(0.0, press - PRESS)
             sim.data.ctrl[info.ctrl_adr] = [np.interp(back, marks, qs[:, j]) for j in range(qs.shape[1])]
             sim.step(10)
             world.check()  # the monitor: the driver still in the hand, MuJoCo stable
             k += 1
             if k % 5 == 0:
                 world.estimator.observe()
+                socket.check(press)
                 yield
             if k % CORRECT_EVERY == 0:  # the seat and follow poses again from W_est, from the nut as it is now
                 qs, start = self._targets(world, qs), thread.rise(sim.data)
@@ -170,6 +174,64 @@ class SeatAndFollow:
         poses = RemoveNut().poses(sim.scene, w, self.arm, (self.tool, self.nut), self.candidate)
         fresh = world.resolve(self.arm, [poses.contact, *poses.via], world.joint_values(self.arm))
         return np.array(fresh) if fresh is not None else fallback
+
+
+class SocketWatch:
+    """The socket staying on the nut while it turns it, read from W_est (the monitor's part that only this
+    behaviour knows): the seat's distance from the nut's axis, the tool's pose being its hand's composed with
+    W_est's in-hand offset (the nut on its bolt is a fixture, known exactly), and the float's compression.
+
+    The socket is off when the seat lies more than the drive's ``stay`` lateral limit, plus six sigmas of the
+    in-hand estimate, from the axis, or when the float, pressed in once, has been out (under the ``stay``
+    press) for OFF_NUT_TIME: then MotionStopped(SOCKET_OFF) with the simulated time.
+    """
+
+    def __init__(self, world: PhysicalWorld, arm: str, tool: str, nut: str) -> None:
+        import numpy as np
+
+        self.world, self.arm, self.tool = world, arm, tool
+        sim = world.sim
+        drive, thread = sim.mechanisms.drives[tool], sim.mechanisms.threads[nut]
+        _, self.lateral, self.press = drive.stay
+        # the tool's and the bolt's geometry, as designed: the seat in the tool's frame, the axis in the nut's
+        site = np.eye(4)
+        site[:3, :3], site[:3, 3] = sim.data.site_xmat[drive.site].reshape(3, 3), sim.data.site_xpos[drive.site]
+        self.T_tool_seat = pose.inv(sim.object_pose(tool)) @ site
+        T_nut = sim.object_pose(nut)
+        self.nut = nut
+        j = thread.turn_joint
+        self.axis = T_nut[:3, :3].T @ sim.data.xaxis[j]
+        self.anchor = T_nut[:3, :3].T @ (sim.data.xanchor[j] - T_nut[:3, 3])
+        self.pressed = False
+        self.out_since: float | None = None
+
+    def check(self, press: float) -> None:
+        import numpy as np
+
+        from arms_bt.execution.monitor import MotionStopped
+
+        sim = self.world.sim
+        held = self.world.estimator.in_hand(self.tool)
+        if held is None:
+            return  # not in the hand: the monitor's LOST_GRASP says so
+        offset, sigma = held
+        seat = sim.site_pose(self.arm) @ offset @ self.T_tool_seat
+        T_nut = sim.object_pose(self.nut)  # on its bolt the nut is welded to the fixture: W_est has it exactly
+        axis, anchor = T_nut[:3, :3] @ self.axis, T_nut[:3, :3] @ self.anchor + T_nut[:3, 3]
+        r = seat[:3, 3] - anchor
+        lateral = float(np.linalg.norm(r - (r @ axis) * axis))
+        why = None
+        if lateral > self.lateral + 6 * sigma:
+            why = f"the seat {lateral * 1000:.0f} mm from the nut's axis"
+        self.pressed |= press >= self.press
+        if self.pressed and press < self.press:
+            since = self.out_since = sim.time if self.out_since is None else self.out_since
+            if sim.time - since >= OFF_NUT_TIME:
+                why = f"the socket's float out for {sim.time - since:.2f} s"
+        else:
+            self.out_since = None
+        if why is not None:
+            raise MotionStopped(Rejection(Reason.SOCKET_OFF, why), sim.time)
 
 
 def _along(T: Mat4, axis: NDArray[np.float64], d: float) -> Mat4:
