@@ -141,3 +141,15 @@ def test_a_socket_pushed_off_the_nut_mid_turn_stops_the_behaviour_and_says_so():
     assert off and off[-1]["node"].endswith("route direct/linked/" + behaviour), off
     assert 0.0 < off[0]["time"] - r.perturbations[0]["time"] < 1.0
     assert r.status == "failure"
+
+
+def test_a_driver_pushed_along_its_grip_mid_turn_is_a_slip_in_the_hand():
+    """Pushed 25 mm along the pads (they still touch it: no lost grasp), the driver sits elsewhere in the hand:
+    W_est's in-hand offset moves beyond the slip bound and the turn stops within a few looks, saying how far."""
+    behaviour = "remove_nut(impact, nut) arm right/MOVE FOR BEHAVIOR"
+    session = _run(ROOT / "tasks" / "remove_nut.task", 3, f"move:impact:0.025,0,0@before={behaviour}+2.0")
+    r = session.report
+    slipped = _events(session, "slipped in the hand (impact moved")
+    assert slipped and slipped[-1]["node"].endswith("route direct/linked/" + behaviour), slipped
+    assert 0.0 < slipped[-1]["time"] - r.perturbations[0]["time"] < 0.2
+    assert not _events(session, "lost grasp of impact")
