@@ -8,6 +8,7 @@ honoured as soon as they are.
 
 from __future__ import annotations
 
+import os
 import sys
 
 from arms_bt import interrupts
@@ -17,7 +18,15 @@ def main() -> None:
     interrupts.install()
     from arms_bt.cli import main as cli_main
 
-    sys.exit(cli_main())
+    code = cli_main()
+    recording = sys.modules.get("arms_bt.observe.recording")
+    if recording is not None and recording.writer_stuck():
+        # rerun's file writer died (a full disk) and its stream cannot be closed: rerun's own exit handler would
+        # wait for it for ever. Everything of ours is written and printed: leave without it.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
 
 
 if __name__ == "__main__":

@@ -25,6 +25,7 @@ from __future__ import annotations
 import os
 import socket
 import sys
+import threading
 from collections.abc import Callable
 from pathlib import Path
 
@@ -52,6 +53,7 @@ FLUSH_PERIOD = 1.0  # [s] of simulated time between flushes to disk (or to the v
 STILL = 1e-5  # [m, and quaternion components] a body within this of its last sent pose is not sent again
 FLUSH_DEADLINE = 2.0  # [s] of wall time one flush may wait
 FULL = 64 << 10  # [bytes] a device with less than this free when the file writer stops is said to be full
+RESERVE = 512 << 10  # [bytes] the file is closed when its device has less than this free (the check before work asks 1 MiB)
 VIEWER_PORT = 9876  # rerun's default, where rr.spawn() starts the viewer
 
 
@@ -73,6 +75,7 @@ class Recorder:
         self.viewer_problem: str | None = None  # why the viewer (--spawn) did not take the recording, if so
         self.write_problem: str | None = None  # why the file (--rerun) could not be written, if so
         self._spawned, self._path = spawn, path
+        self._dead = False  # rerun's file writer died (a full disk)
         if spawn and not _has_display():
             self._viewer_gone("the rerun viewer cannot start: no display (DISPLAY and WAYLAND_DISPLAY are unset)")
         elif spawn:
@@ -108,20 +111,31 @@ class Recorder:
             self.viewer_problem = why
             print(f"arms-bt: {why}; going on without it (the report is still written)", file=sys.stderr)
 
-    def _write_failed(self, exc: RuntimeError) -> None:
-        """rerun's file writer stopped (it logs why and ends its thread; the SDK only says "File-writer thread shut
-        down prematurely", and a flush without a deadline would wait for it for ever): say why, once, send nothing
-        more, and let :meth:`close` raise it (exit 4 after the outcome)."""
+    def _stop_writing(self, why: str) -> None:
+        """Say once why the file is not written any further; nothing more is sent, and :meth:`close` raises it
+        (exit 4 after the outcome)."""
         if self.write_problem is None:
-            free = free_bytes((self._path or Path(".")).resolve().parent)
-            why = f"its device is full ({free:,} bytes free)" if free is not None and free < FULL else str(exc)
             self.write_problem = f"the recording {self._path} could not be written whole: {why}"
             print(f"arms-bt: {self.write_problem}; going on without it (the report is still written)", file=sys.stderr)
+
+    def _free(self) -> int | None:
+        return free_bytes((self._path or Path(".")).resolve().parent) if self._path is not None else None
+
+    def _nearly_full(self) -> bool:
+        """A device nearly full: the file is closed (rerun writes its footer) before rerun's writer meets a full
+        disk, which kills it (it logs why and ends its thread; a flush then fails or waits for ever, and so may
+        closing the stream)."""
+        free = self._free()
+        if free is None or free >= RESERVE:
+            return False
+        self._stop_writing(f"its device is nearly full ({free:,} bytes free): closed there, and readable")
+        self.rec.disconnect()  # the file flushed and closed, with its footer; the little logged later stays in memory
+        return True
 
     def sync(self, deadline: float = FLUSH_DEADLINE) -> None:
         """Send the buffered poses and wait (at most ``deadline`` seconds) until the file or viewer has them."""
         self.flush()
-        if self.write_problem is not None:
+        if self.write_problem is not None or self._nearly_full():
             return
         try:
             self.rec.flush(timeout_sec=deadline if self.viewer_problem is None else 0.0)
@@ -129,7 +143,10 @@ class Recorder:
             if self._spawned:
                 self._viewer_gone("the rerun viewer does not take the recording (it failed or was closed)")
             else:
-                self._write_failed(exc)
+                free = self._free()
+                self._stop_writing(f"its device is full ({free:,} bytes free)" if free is not None and free < FULL
+                                   else str(exc))
+                self._dead = True
 
     def _body_path(self, b: int) -> str:
         name = mujoco.mj_id2name(self.scene.model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
@@ -243,9 +260,24 @@ class Recorder:
     def close(self) -> None:
         """Flush (with a deadline) and close: the file gets its footer. OSError if the file could not be written."""
         self.sync()
-        self.rec.disconnect()
+        if self._dead:  # rerun's writer died: closing the stream may wait for it for ever
+            closing = threading.Thread(target=self.rec.disconnect, daemon=True)
+            closing.start()
+            closing.join(FLUSH_DEADLINE)
+            if closing.is_alive():
+                _STUCK.append(closing)
+        else:
+            self.rec.disconnect()
         if self.write_problem is not None:
             raise OSError(self.write_problem)
+
+
+_STUCK: list[threading.Thread] = []  # streams whose closing never returned
+
+
+def writer_stuck() -> bool:
+    """Whether a recording's stream could not be closed (its file writer died): the process must not wait for it."""
+    return any(t.is_alive() for t in _STUCK)
 
 
 def _has_display() -> bool:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import stat
 import subprocess
+import sys
 import time
 
 import pytest
@@ -116,10 +117,10 @@ def test_a_report_that_cannot_be_written_at_the_end_is_exit_4_after_the_outcome(
 
 @pytest.fixture
 def tiny_device(tmp_path):
-    """A 256 KiB tmpfs (mounting needs root: skipped elsewhere), unmounted afterwards."""
+    """A 1 MiB tmpfs (mounting needs root: skipped elsewhere), unmounted afterwards."""
     mount = tmp_path / "tiny"
     mount.mkdir()
-    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(mount)],
+    if os.geteuid() != 0 or subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", str(mount)],
                                            capture_output=True).returncode != 0:
         pytest.skip("mounting a small tmpfs needs root")
     try:
@@ -137,20 +138,38 @@ def test_outputs_on_a_full_device_are_refused_before_any_work(tiny_device):
         assert not (tiny_device / "out").exists()
 
 
-def test_a_recording_that_fills_its_device_mid_run_is_exit_4_after_the_outcome(tiny_device, tmp_path, monkeypatch,
-                                                                                 capsys):
-    """The device has room at the start (the 1 MiB minimum lowered for the test) but not for the whole recording
-    (about 0.5 MB): rerun's file writer stops; the run goes on without it, the outcome is printed, the report says
-    success, and the exit status is 4 naming the recording and the full device."""
+def test_a_recording_whose_device_runs_low_mid_run_is_closed_readable_and_exit_4(tiny_device, tmp_path, monkeypatch,
+                                                                                   capsys):
+    """The device passes the check before work (its 1 MiB minimum lowered for the test) but runs low: the recording
+    is closed at the next flush with its footer (before rerun's writer meets a full disk), the run goes on without
+    it, the outcome is printed, the report says success, and the exit status is 4 naming the recording."""
     import arms_bt.observe.outputs as outputs
+    import arms_bt.observe.recording as recording
     from arms_bt.cli import main
 
     monkeypatch.setattr(outputs, "MIN_FREE", 0)
+    monkeypatch.setattr(recording, "RESERVE", outputs.free_bytes(tiny_device) - (300 << 10))  # low after ~300 KB
     report, rrd = tmp_path / "r.json", tiny_device / "r.rrd"
     assert main(["run", str(TASK), "--report", str(report), "--rerun", str(rrd)]) == 4
     out = capsys.readouterr()
     assert "ran pick_place (seed 0): success" in out.out
-    assert f"an output could not be written: the recording {rrd} could not be written whole: its device is full" in out.err
+    assert f"an output could not be written: the recording {rrd} could not be written whole: its device is nearly full" in out.err
+    assert read_report(report)["status"] == "success"
+    assert rrd_verify(rrd).returncode == 0
+
+
+def test_a_recording_that_meets_a_full_device_never_hangs_the_run(tiny_device, tmp_path):
+    """With no reserve at all, rerun's file writer meets the full device and dies (closing its stream may then
+    wait for ever, and rerun's exit handler with it): the run still ends at once with exit 4 after the outcome."""
+    (tiny_device / "fill").write_bytes(b"\0" * (768 << 10))  # a 500 KB recording does not fit
+    report, rrd = tmp_path / "r.json", tiny_device / "r.rrd"
+    code = ("import sys; import arms_bt.observe.outputs as o; import arms_bt.observe.recording as r; "
+            "o.MIN_FREE = 0; r.RESERVE = 0; from arms_bt.entry import main; "
+            f"sys.argv = ['arms-bt', 'run', {str(TASK)!r}, '--report', {str(report)!r}, '--rerun', {str(rrd)!r}]; main()")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=90)
+    assert done.returncode == 4, done.stderr[-500:]
+    assert "ran pick_place (seed 0): success" in done.stdout
+    assert f"the recording {rrd} could not be written whole" in done.stderr
     assert read_report(report)["status"] == "success"
 
 
