@@ -250,6 +250,10 @@ class _Checker:
                     self._role(obj, role, f"`{name}`")
         if beh.arm is not None:
             self._arm(beh.arm, params, spec)
+        if spec is not None and self.scene is not None and spec.hands > len(self.scene.arms):
+            self.report("E019", beh.behaviour.span, f"`{name}` takes {spec.hands} hands at once; scene "
+                        f"`{self.scene.name}` has {len(self.scene.arms)} arm{'s' if len(self.scene.arms) != 1 else ''} "
+                        f"({_listing(self.scene.arms)})", "use a one-hand behaviour, or a scene with two arms")
         self._options(beh.options, spec, params, f"`beh {name}`" if name else "`beh`")
         if spec is None:
             return

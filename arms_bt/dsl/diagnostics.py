@@ -41,6 +41,7 @@ CODES: dict[str, str] = {
     "E016": "invalid scene declaration",
     "E017": "handover to the arm that gives",
     "E018": "an object that cannot play its role in the behaviour (the scene's roles)",
+    "E019": "a two-handed behaviour in a scene with fewer arms",
     "E020": "unknown define",
     "E021": "wrong number of arguments in a call",
     "E022": "recursive define",

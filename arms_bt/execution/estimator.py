@@ -6,7 +6,8 @@ radians per axis (fixed objects such as the table and the tray are known
 from the scene model, and so is a movable object while an active weld
 equality holds its root body, like a nut still on its thread); joint
 values are read exactly (encoders); the grasp state Gr comes from contacts: a
-hand holds an object when both of its finger pads touch it. An object at rest
+hand holds an object when both of its finger pads touch it (two hands may hold
+one object: Gr then has both, each with its own in-hand offset). An object at rest
 on a surface is estimated with the tilt its support gives it (the noise turns
 it about the vertical only), so that position noise does not become tilt, and
 from RESTING_LOOKS looks averaged (a still object is seen in several frames:
@@ -38,7 +39,7 @@ class Estimator:
         self.sim = sim
         self.noise = float(noise)
         self.rng = np.random.default_rng([seed, 7919])
-        self._in_hand: dict[str, _InHand] = {}  # held object -> its in-hand offset filter
+        self._in_hand: dict[tuple[str, str], _InHand] = {}  # (hand, held object) -> its in-hand offset filter
         roles = sim.scene.declaration.roles
         self._support_geoms = frozenset().union(*(o.geoms for n, o in sim.scene.objects.items() if "surface" in roles.get(n, ())))
         m = sim.model
@@ -86,14 +87,14 @@ class Estimator:
         divides the noise by about 4.4 (sqrt(2 / gain - 1)). A sample far from the filter's value (a slip) starts afresh.
         """
         held = self.sim.held()
-        kept: dict[str, _InHand] = {}
-        for arm, name in held:
+        kept: dict[tuple[str, str], _InHand] = {}
+        for arm, name in held:  # one filter per hand on the object (two hands carry one object: both are in Gr)
             sample = inv(self.sim.site_pose(arm)) @ self._noisy(self.sim.object_pose(name))
-            acc = self._in_hand.get(name)
-            if acc is None or acc.arm != arm or acc.jumped(sample, self.noise):
+            acc = self._in_hand.get((arm, name))
+            if acc is None or acc.jumped(sample, self.noise):
                 acc = _InHand(arm)
             acc.add(sample)
-            kept[name] = acc
+            kept[(arm, name)] = acc
         self._in_hand = kept
 
     def estimate(self) -> WorldState:
@@ -106,10 +107,10 @@ class Estimator:
                 T = self._noisy(T, resting=self._resting(name))
             objects[name] = T
         grasps = []
-        for name, acc in self._in_hand.items():
+        for (arm, name), acc in sorted(self._in_hand.items(), reverse=True):  # an object two hands hold: the first arm's view
             offset = acc.mean()
-            objects[name] = sim.site_pose(acc.arm) @ offset
-            grasps.append(Grasp(acc.arm, name, offset))
+            objects[name] = sim.site_pose(arm) @ offset
+            grasps.append(Grasp(arm, name, offset))
         arms = {a: sim.data.qpos[info.qpos_adr].copy() for a, info in scene.arms.items()}
         grippers = {a: float(sim.data.qpos[info.finger_qpos_adr].mean()) for a, info in scene.arms.items()}
         return WorldState(objects, arms, grippers, tuple(sorted(grasps, key=lambda g: g.arm)), sim.links())

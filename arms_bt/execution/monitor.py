@@ -7,7 +7,8 @@ the object) and MuJoCo's contact list and joint encoders, never a
 perturbation's own record, and gives the first violation as a
 :class:`~arms_bt.reasons.Rejection`:
 
-- ``LOST_GRASP``: an object the phase keeps is no longer held by the hand;
+- ``LOST_GRASP``: an object the phase keeps is no longer held by the hand (or by
+  one of the other hands that the phase says keep it too);
 - ``UNPLANNED_CONTACT``: during a contact-free (planned) motion the arm, or
   what it holds, touches something other than its own hand's object; during
   a behaviour's own motion the arm touches the other arm or a movable object
@@ -106,9 +107,10 @@ class Monitor:
             return None
         if self.watch.keeps:
             held = self.sim.held()  # both pads on the object: the tactile Gr that the estimator reads too
-            lost = next((obj for obj in self.watch.keeps if (self.arm, obj) not in held), None)
-            if lost is not None:
-                return Rejection(Reason.LOST_GRASP, lost)
+            for hand in (self.arm, *self.watch.also):
+                lost = next((obj for obj in self.watch.keeps if (hand, obj) not in held), None)
+                if lost is not None:
+                    return Rejection(Reason.LOST_GRASP, lost if hand == self.arm else f"{lost} (out of the {hand} hand)")
         d = self.sim.data
         pairs = d.contact.geom[: d.ncon]
         a, b = pairs[:, 0], pairs[:, 1]

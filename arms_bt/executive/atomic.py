@@ -31,7 +31,7 @@ from arms_bt.reasons import Reason, Rejection
 from arms_bt.world.interface import World
 from arms_bt.world.state import WorldState
 
-__all__ = ["generate_manipulation_set", "move_arm_using_plan", "move_for_behavior", "plan_arm_to_pose", "run_to_end"]
+__all__ = ["generate_manipulation_set", "move_arm_using_plan", "move_for_behavior", "plan_arm_to_pose", "run_to_end", "stay"]
 
 MAX_JUMP = 0.9  # [rad] largest joint change allowed along a short Cartesian motion (else the IK flipped)
 IK_RESTARTS = 4
@@ -150,6 +150,12 @@ def plan_arm_to_pose(ctx: PlanningContext, world: WorldState, member: Member, bu
     return ArmPlanResult(result.path, timed, time.perf_counter() - t0, None)
 
 
+def stay(world: WorldState, member: Member) -> ArmPlanResult:
+    """PLAN ARM TO POSE of a behaviour whose own motion moves both arms from where they are: the arm stays."""
+    q = np.array([world.arms[member.arm]] * 2)
+    return ArmPlanResult(q, Trajectory(CONTROL_DT, q.copy()), 0.0, None)
+
+
 def move_arm_using_plan(
     world: World, arm: str, path: Trajectory, keeps: tuple[str, ...] = (),
     idle: IdleMove | None = None,
@@ -165,6 +171,8 @@ def move_arm_using_plan(
                                                      Watch(contact_free=True)))
         if stopped is not None:
             return stopped
+    if not np.any(path.q != path.q[0]):  # a path that stays (see ``stay``): the behaviour's own motion moves the arms
+        return Outcome(True, "stays: the behaviour's own motion moves the arms")
     stopped = yield from world.perform(ArmMotion(arm, path.q[[0, -1]], path, Watch(keeps, contact_free=True)))
     if stopped is not None:
         return stopped

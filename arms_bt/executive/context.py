@@ -41,10 +41,14 @@ class PlanningContext:
     def checker(
         self, world: WorldState, arm: str, ignore: frozenset[str] = frozenset(), margin: float | None = None
     ) -> ArmCollisionChecker:
+        """The checker of ``arm`` in ``world``; where another hand holds the same object too (both hands carry it),
+        that hand is no obstacle of the held object and is left out."""
         grasp = world.grasp_of(arm)
         held = Held(grasp.object, grasp.T_site_object) if grasp else None
         kwargs = {} if margin is None else {"margin": margin}
-        return ArmCollisionChecker(self.scene, arm, self.qpos(world), held=held, ignore_objects=ignore, **kwargs)
+        sharing = [a for a in world.holders_of(grasp.object) if a != arm] if grasp else []
+        hands = frozenset().union(*(self.scene.arms[a].hand_geoms for a in sharing))
+        return ArmCollisionChecker(self.scene, arm, self.qpos(world), held=held, ignore_objects=ignore, ignore_geoms=hands, **kwargs)
 
     def site_pose(self, world: WorldState, arm: str, q: NDArray[np.float64]) -> Mat4:
         return self.ik[arm].fk(q, self.qpos(world))

@@ -24,7 +24,8 @@ import numpy as np
 import py_trees
 
 from arms_bt.errors import Unsupported
-from arms_bt.executive.atomic import generate_manipulation_set, move_arm_using_plan, move_for_behavior, plan_arm_to_pose, run_to_end
+from arms_bt.executive.atomic import (generate_manipulation_set, move_arm_using_plan, move_for_behavior, plan_arm_to_pose,
+                                     run_to_end, stay)
 from arms_bt.executive.budget import Budget
 from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.idle_arm import after_idle_move, blocking_arm, clear_idle_arm, with_idle_move
@@ -136,7 +137,8 @@ class Verifier:
                 counts.update(result.counts)
                 tried.extend(result.rejected)
                 for member in result.members:
-                    planned = plan_arm_to_pose(self.ctx, after_idle_move(self.ctx, world, member), member, budget)
+                    planned = (plan_arm_to_pose(self.ctx, after_idle_move(self.ctx, world, member), member, budget)
+                               if behaviour.plans_approach(world, beh.objects) else stay(world, member))
                     if planned.rejection is not None or planned.trajectory is None or planned.waypoints is None:
                         why = planned.rejection or Rejection(Reason.NO_PATH)
                         counts[why] += 1

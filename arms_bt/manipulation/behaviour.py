@@ -128,6 +128,11 @@ class Behaviour(ABC):
         beyond that arm (a second arm's poses and paths), or the reason it cannot be; by default as it is."""
         return member
 
+    def plans_approach(self, world: WorldState, objects: tuple[str, ...]) -> bool:
+        """PLAN ARM TO POSE brings the arm to the pre-pose (True); False for a motion of both arms that starts where
+        the arms are (a two-hand grasp or carry): its ``resolve`` plans all of it, and the arm's planned path stays put."""
+        return True
+
     def touches(self, objects: tuple[str, ...]) -> frozenset[str]:
         """Objects that the behaviour's own motion may touch (left out of its collision checks)."""
         return frozenset(objects)

@@ -64,12 +64,14 @@ class Watch:
     ``touches``: otherwise, the movable objects this arm may touch (a behaviour's own objects: its
     motion touches them, and fixtures and surfaces, by design), and never the other arm; None: no
     contact is watched (a hand cleared after a failure, two hands meeting at one object). The arm's
-    tracking of its trajectory and MuJoCo's own warnings are watched in every phase.
+    tracking of its trajectory and MuJoCo's own warnings are watched in every phase. ``also``: other arms
+    whose hands must keep ``keeps`` too (both hands carrying one object).
     """
 
     keeps: tuple[str, ...] = ()
     contact_free: bool = False
     touches: frozenset[str] | None = frozenset()
+    also: tuple[str, ...] = ()
 
 
 class Phase(Protocol):

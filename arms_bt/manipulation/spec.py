@@ -52,6 +52,7 @@ class BehaviourSpec:
 
     ``arms`` lists the arms that may perform it; ``None`` means any arm of the scene.
     ``roles[i]`` is the role that the i-th object must play (primary, then secondary).
+    ``hands``: how many hands it takes at once (2: the scene needs two arms; ``arm`` names the master).
     """
 
     name: str
@@ -62,6 +63,7 @@ class BehaviourSpec:
     options: tuple[OptionSpec, ...] = ()
     doc: str = ""
     roles: tuple[str, ...] = ()
+    hands: int = 1
 
     def option(self, key: str) -> OptionSpec | None:
         return next((o for o in self.options if o.key == key), None)

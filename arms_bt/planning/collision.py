@@ -237,19 +237,21 @@ class ArmCollisionChecker:
     The rest of the scene (the other arm, objects) is fixed at ``qpos`` for the
     checker's lifetime; build one per planning query. ``ignore_objects`` are
     left out entirely (the object a grasp is about to touch, say). ``checks``
-    counts the states checked, one per state of a batch.
+    counts the states checked, one per state of a batch. ``ignore_geoms`` are fixed geoms left out too (the
+    other hand on an object both hands hold).
     """
 
     def __init__(
         self, scene: SceneModel, arm: str, qpos: NDArray[np.float64],
         held: Held | None = None, margin: float = PLANNING_MARGIN,
-        ignore_objects: frozenset[str] = frozenset(),
+        ignore_objects: frozenset[str] = frozenset(), ignore_geoms: frozenset[int] = frozenset(),
     ) -> None:
-        self._build(scene, (arm,), qpos, (held,), margin, ignore_objects)
+        self._build(scene, (arm,), qpos, (held,), margin, ignore_objects, ignore_geoms=ignore_geoms)
 
     def _build(
         self, scene: SceneModel, arms: tuple[str, ...], qpos: NDArray[np.float64],
         held: tuple[Held | None, ...], margin: float, ignore_objects: frozenset[str], also_holding: frozenset[int] = frozenset(),
+        ignore_geoms: frozenset[int] = frozenset(),
     ) -> None:
         """The checker of the planned arms ``arms`` (state: their joints in that order), each holding held[k] or nothing."""
         m = scene.model
@@ -257,7 +259,8 @@ class ArmCollisionChecker:
         # a held object's collision shapes only: its visual-only geoms (contype and conaffinity 0) touch nothing
         held_geoms = tuple(tuple(sorted(g for g in scene.objects[h.object].geoms
                                         if m.geom_contype[g] or m.geom_conaffinity[g])) if h else () for h in held)
-        ignored = frozenset(g for geoms in held_geoms for g in geoms).union(*(scene.objects[n].geoms for n in ignore_objects))
+        ignored = frozenset(g for geoms in held_geoms for g in geoms).union(*(scene.objects[n].geoms for n in ignore_objects),
+                                                                            ignore_geoms)
         self._layout = lay = _layout(scene, arms, ignored, held_geoms, also_holding)
         d = lay.data  # the scene at qpos, read here only
         d.qpos[:] = qpos

@@ -32,7 +32,12 @@ class WorldState:
     links: tuple[tuple[str, str], ...] = field(default_factory=tuple)  # L: (object, object it is linked to)
 
     def holder_of(self, obj: str) -> str | None:
+        """The hand that holds ``obj`` (the first of Gr where two hands hold it), or None."""
         return next((g.arm for g in self.grasps if g.object == obj), None)
+
+    def holders_of(self, obj: str) -> tuple[str, ...]:
+        """Every hand that holds ``obj``, in Gr's order (two for an object carried with both hands)."""
+        return tuple(g.arm for g in self.grasps if g.object == obj)
 
     def grasp_of(self, arm: str) -> Grasp | None:
         return next((g for g in self.grasps if g.arm == arm), None)
@@ -43,8 +48,10 @@ class WorldState:
     def with_object(self, name: str, T: Mat4) -> WorldState:
         return replace(self, objects={**self.objects, name: np.array(T, dtype=float)})
 
-    def with_grasp(self, grasp: Grasp) -> WorldState:
-        kept = tuple(g for g in self.grasps if g.arm != grasp.arm and g.object != grasp.object)
+    def with_grasp(self, grasp: Grasp, shared: bool = False) -> WorldState:
+        """Gr with ``grasp``: its hand's former grasp dropped and, unless ``shared`` (a second hand on the same
+        object, as when both hands carry it), every other hand's grasp of the same object too (a hand-over)."""
+        kept = tuple(g for g in self.grasps if g.arm != grasp.arm and (shared or g.object != grasp.object))
         return replace(self, grasps=kept + (grasp,))
 
     def without_grasp(self, arm: str) -> WorldState:

@@ -1,12 +1,210 @@
-"""bimanual_grasp(OBJECT): both hands grasp one object (master and slave).
+"""bimanual_grasp(OBJECT): both hands grasp one object, then lift it together as master and slave.
 
-Known to the language (checked); it has no motion yet: the closed chain of
-two arms needs the two-arm planner.
+Syntax: ``beh bimanual_grasp(bar)`` takes both arms of the scene (the checker
+rejects it, E019, in a scene with fewer than two); ``arm ARM`` may name the
+master, else verification tries each arm as master, nearer first. The place
+that follows (``beh place(bar, stand)``) needs no arm: it sees in Gr that both
+hands hold the object and moves both (see place.py).
+
+A candidate of the two-hand set (``models/manipulation/OBJECT/bimanual_grasp.json``)
+is a pair of grasps T_object_site, ``T`` and ``other``; the master takes the
+one nearer its own base, the slave the other. The master's poses (pre,
+contact, lift) pass the usual IK and collision checks of a grasp; then
+``resolve`` solves the slave's, and plans and checks the motion:
+
+1. both arms from where they are to their pre-poses along one path of the
+   two-arm planner (OMPL in 14 DOF, arms against each other and the world);
+2. both approach together (joint-interpolated, the object itself touched);
+3. both hands close at once;
+4. the lift: the master's joints move to its lifted pose and the slave follows
+   through the fixed hand-to-hand transform (``ClosedChainPlanner``: mink IK of
+   the slave at every 0.02 rad of the master, arms checked against each other
+   and the world), the OMPL closed-chain planner where the straight master
+   motion does not keep the chain.
+
+PLAN ARM TO POSE leaves the master where it is (step 1 moves both). Gr gets
+both hands on the object. The monitor watches that the object stays in both
+hands through the lift (LOST_GRASP if either lets go); the end-condition,
+read from MuJoCo, is both hands' pads on it.
 """
 
 from __future__ import annotations
 
-from arms_bt.manipulation.spec import BehaviourSpec
+from dataclasses import fields
+from functools import lru_cache
+from typing import TYPE_CHECKING
 
-SPEC = BehaviourSpec("bimanual_grasp", 1, 1, None, "grasp", roles=("movable",),
-                     doc="both hands grasp one object (master and slave); a following place puts it down with both")
+from arms_bt.lazy import lazy_module
+from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, lift
+from arms_bt.manipulation.spec import BehaviourSpec
+from arms_bt.reasons import Reason, Rejection
+
+if TYPE_CHECKING:
+    from arms_bt.execution.sim import Simulation
+    from arms_bt.executive.budget import Budget
+    from arms_bt.executive.context import PlanningContext
+    from arms_bt.manipulation import bimanual, phases, sets
+    from arms_bt.manipulation.sets import Candidate
+    from arms_bt.scene import model
+    from arms_bt.scene.model import SceneModel
+    from arms_bt.world import pose, state
+    from arms_bt.world.pose import Mat4
+    from arms_bt.world.state import WorldState
+else:
+    bimanual = lazy_module("arms_bt.manipulation.bimanual")
+    phases = lazy_module("arms_bt.manipulation.phases")
+    sets = lazy_module("arms_bt.manipulation.sets")
+    model = lazy_module("arms_bt.scene.model")
+    pose = lazy_module("arms_bt.world.pose")
+    state = lazy_module("arms_bt.world.state")
+
+SPEC = BehaviourSpec("bimanual_grasp", 1, 1, None, "grasp", roles=("movable",), hands=2,
+                     doc="both hands grasp one object (master and slave) and lift it; a following place puts it down with both")
+
+IK_RESTARTS = 4
+MAX_JUMP = 0.9  # [rad] as a behaviour's own Cartesian motion allows (executive.atomic)
+CHECK_STEPS = 9  # states checked along each straight leg
+
+
+def _pair(scene: SceneModel, world: WorldState, obj: str, arm: str, c: Candidate) -> tuple[Mat4, Mat4]:
+    """(the master's T_object_site, the slave's): the master takes the grasp nearer its own base."""
+    import numpy as np
+
+    other = np.array(_others(obj)[c.id], dtype=float)
+    T_obj = world.objects[obj]
+    base = scene.arm_base(arm)
+    near = float(np.linalg.norm((T_obj @ c.T)[:3, 3] - base)) <= float(np.linalg.norm((T_obj @ other)[:3, 3] - base))
+    return (c.T, other) if near else (other, c.T)
+
+
+@lru_cache(maxsize=8)
+def _others(obj: str) -> dict[str, list[list[float]]]:
+    import json
+
+    from arms_bt.resources import manipulation_dir
+    data = json.loads((manipulation_dir() / obj / "bimanual_grasp.json").read_text())
+    return {c["id"]: c["other"] for c in data["candidates"]}
+
+
+class BimanualGrasp(Behaviour):
+    spec = SPEC
+
+    def precondition(self, world: WorldState, arm: str, objects: tuple[str, ...]) -> Rejection | None:
+        holder = world.holder_of(objects[0])
+        if holder is not None:
+            return Rejection(Reason.STILL_HELD, f"{objects[0]} is in the {holder} hand already")
+        return None
+
+    def plans_approach(self, world: WorldState, objects: tuple[str, ...]) -> bool:
+        return False  # both arms go to their pre-poses along one two-arm path (the motion's first leg)
+
+    def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
+        return sets.load_set(objects[0], self.name).candidates
+
+    def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
+        mine, _ = _pair(scene, world, objects[0], arm, c)
+        contact = world.objects[objects[0]] @ mine
+        return Poses(contact @ pose.translation(0.0, 0.0, -c.approach), contact, lift(contact, c.lift))
+
+    def resolve(self, ctx: PlanningContext, world: WorldState, member: Member, objects: tuple[str, ...],
+                budget: Budget) -> Member | Rejection:
+        """The slave's poses, both arms' free path to the pre-poses, the joint approach and the closed-chain lift."""
+        import numpy as np
+
+        from arms_bt.planning.closed_chain import ClosedChainPlanner
+        from arms_bt.planning.collision import ArmsCollisionChecker
+        from arms_bt.planning.dual_planner import TwoArmPlanner
+        from arms_bt.planning.timing import TimingError, time_path
+
+        scene, obj, master = ctx.scene, objects[0], member.arm
+        slave = bimanual.other_arm(scene, master)
+        c = next(c for c in sets.load_set(obj, self.name).candidates if c.id == member.candidate)
+        _, theirs = _pair(scene, world, obj, master, c)
+        T_contact = world.objects[obj] @ theirs
+        T_pre = T_contact @ pose.translation(0.0, 0.0, -c.approach)
+        opened = world.with_gripper(master, model.GRIP_OPEN).with_gripper(slave, model.GRIP_OPEN)
+        qpos, ik = ctx.qpos(opened), ctx.ik[slave]
+        contact = ik.solve(T_contact, world.arms[slave], qpos, restarts=IK_RESTARTS, rng=ctx.rng)
+        budget.spend(ik_iterations=contact.work, ik_solves=1)
+        if not contact.success:
+            return Rejection(Reason.NO_IK, f"{slave} hand's contact")
+        pre = ik.solve(T_pre, contact.q, qpos)
+        budget.spend(ik_iterations=pre.work, ik_solves=1)
+        if not pre.success or float(np.max(np.abs(pre.q - contact.q))) > MAX_JUMP:
+            return Rejection(Reason.NO_IK, f"{slave} hand's pre-pose")
+        arms = (master, slave)
+        planner = TwoArmPlanner(scene, arms)
+        free = planner.checker(qpos)
+        q_pre = planner.stack({master: member.q_pre, slave: pre.q})
+        q_contact = planner.stack({master: member.q_contact, slave: contact.q})
+        ok = free.valid(q_pre)
+        budget.spend(checks=1)
+        if not ok:
+            return Rejection(Reason.IN_COLLISION, "the two arms at their pre-poses")
+        touching = ArmsCollisionChecker(scene, arms, qpos, margin=0.0, ignore_objects=frozenset({obj}))
+        approach = np.array([q_pre + (q_contact - q_pre) * t for t in np.linspace(0.0, 1.0, CHECK_STEPS)])
+        bad = touching.first_invalid(approach)
+        budget.spend(checks=touching.checks)
+        if bad < len(approach):
+            return Rejection(Reason.IN_COLLISION, "the two arms' approach")
+        path = planner.plan(qpos, {master: world.arms[master], slave: world.arms[slave]}, {master: member.q_pre, slave: pre.q},
+                            checker=free, max_checks=budget.left, timeout=budget.wall_left)
+        budget.spend(checks=path.checks, rrt_queries=1)
+        if not path.solved:
+            reason = Reason.BUDGET if budget.exhausted else Reason.WALL_GUARD if budget.guard_fired else Reason.NO_PATH
+            return Rejection(reason, f"both arms to their pre-poses: {path.reason}")
+        # the lift: the master to its lifted pose, the slave through the chain as the hands close on the object
+        closed = ctx.qpos(world.with_gripper(master, model.GRIP_CLOSED).with_gripper(slave, model.GRIP_CLOSED))
+        lifting = ArmsCollisionChecker(scene, arms, closed, margin=0.0, ignore_objects=frozenset({obj}))
+        T_chain = bimanual.chain_now(scene, master, slave, member.q_contact, contact.q)
+        chain = ClosedChainPlanner(scene, master, slave, T_chain, lifting)
+        rows = bimanual.straight_chain(chain, q_contact, member.q_after)
+        if rows is None:
+            planned = chain.plan(q_contact, member.q_after, timeout=budget.wall_left, max_states=max(1, budget.left))
+            rows = planned.path if planned.solved else None
+        budget.spend(checks=chain.states)
+        if rows is None:
+            return Rejection(Reason.NO_PATH, "the closed-chain lift")
+        try:
+            timed = time_path(path.path, phases.CONTROL_DT)
+        except TimingError as exc:
+            return Rejection(Reason.NO_PATH, f"both arms to their pre-poses: {exc}")
+        T_site_object = pose.inv(T_contact) @ world.objects[obj]
+        base = {f.name: getattr(member, f.name) for f in fields(Member)}
+        return bimanual.TwoHandMember(**base, slave=slave, q_slave=(pre.q, contact.q, rows[-1, 7:]),
+                                      T_slave_site_object=T_site_object, free=timed,
+                                      legs=(np.array([q_pre, q_contact]), rows))
+
+    def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
+        assert isinstance(member, bimanual.TwoHandMember) and member.free is not None
+        master, slave, obj = member.arm, member.slave, objects[0]
+        approach, lifting = member.legs
+        both = phases.Watch(keeps=(obj,), also=(slave,), touches=None)
+        return (
+            bimanual.BothHands(master, slave, model.GRIP_OPEN, 0.3),
+            bimanual.TwoArmMove(master, slave, member.free.q[[0, -1]], phases.Watch(contact_free=True), timed=member.free),
+            bimanual.TwoArmMove(master, slave, approach),
+            bimanual.BothHands(master, slave, model.GRIP_CLOSED),
+            bimanual.TwoArmMove(master, slave, lifting, both, rechain=True),
+        )
+
+    def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
+        assert isinstance(member, bimanual.TwoHandMember) and member.T_slave_site_object is not None
+        obj = objects[0]
+        mine = state.Grasp(member.arm, obj, pose.inv(member.poses.contact) @ world.objects[obj])
+        theirs = state.Grasp(member.slave, obj, member.T_slave_site_object)
+        first, second = sorted((mine, theirs), key=lambda g: g.arm)  # Gr's order is the arms' (as W_est has it)
+        w = world.with_grasp(first).with_grasp(second, shared=True)
+        T_site = bimanual.site_fk(scene, member.arm)(world.arms[member.arm])
+        return w.with_object(obj, T_site @ mine.T_site_object)
+
+    def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
+        obj = objects[0]
+        sim.forward()
+        missing = [a for a in sim.scene.arms if not sim.holds(a, obj)]
+        if missing:
+            return Outcome.failed(Reason.NOT_GRASPED, f"the {' and '.join(missing)} hand does not hold {obj} after {self.name}", obj)
+        return Outcome(True, f"both hands hold {obj}")
+
+
+BEHAVIOUR = BimanualGrasp

@@ -6,6 +6,12 @@ that Gr records. The end-condition, read from physics, is that the object
 rests on that surface: touching one of the surface's own geoms, its frame's
 origin above the surface and inside the surface's bounds, at rest, and
 touched by no hand. The same test is the final check of a run.
+
+When Gr has both hands on the object (after ``bimanual_grasp``), the place is
+done with both: ``beh place(bar, stand)`` needs no arm (it runs with the first
+holder as master, or with ``arm ARM`` as master); the closed-chain carry,
+the lowering, both hands opening and both retreating are in
+``arms_bt/manipulation/two_hand_place.py``.
 """
 
 from __future__ import annotations
@@ -20,12 +26,16 @@ from arms_bt.reasons import Reason, Rejection
 
 if TYPE_CHECKING:
     from arms_bt.execution.sim import Simulation
+    from arms_bt.executive.budget import Budget
+    from arms_bt.executive.context import PlanningContext
+    from arms_bt.manipulation import phases, two_hand_place
     from arms_bt.manipulation import sets
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.scene.model import SceneModel
     from arms_bt.world import pose
     from arms_bt.world.state import WorldState
 else:
+    two_hand_place = lazy_module("arms_bt.manipulation.two_hand_place")
     sets = lazy_module("arms_bt.manipulation.sets")
     pose = lazy_module("arms_bt.world.pose")
 
@@ -58,7 +68,23 @@ class Place(Behaviour):
         contact = T_world_object @ pose.inv(grasp.T_site_object)
         return Poses(lift(contact, c.approach), contact, contact @ pose.translation(0.0, 0.0, -c.lift))
 
+    def plans_approach(self, world: WorldState, objects: tuple[str, ...]) -> bool:
+        return len(world.holders_of(objects[0])) < 2  # both hands holding it: the carry moves both (two_hand_place)
+
+    def resolve(self, ctx: PlanningContext, world: WorldState, member: Member, objects: tuple[str, ...],
+                budget: Budget) -> Member | Rejection:
+        if len(world.holders_of(objects[0])) < 2:
+            return member
+        return two_hand_place.resolve_carry(ctx, world, member, objects, budget)
+
+    def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
+        if getattr(member, "slave", ""):
+            return two_hand_place.carry_motion(member, objects)
+        return super().motion(member, objects)
+
     def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
+        if getattr(member, "slave", ""):
+            return two_hand_place.carry_effect(scene, world, member, objects)
         grasp = world.grasp_of(member.arm)
         assert grasp is not None
         placed = member.poses.contact @ grasp.T_site_object

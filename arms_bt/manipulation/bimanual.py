@@ -1,0 +1,204 @@
+"""Two hands on one object: the closed chain's kinematics, the members and phases that move both arms.
+
+When both hands hold one object, the hand-to-hand transform T_master_slave
+(tool site to tool site) is fixed; it is read from the arms' joint values by
+forward kinematics (exact encoders in W_est, the planned values in W_model),
+not from Gr's two in-hand offsets (each a filtered noisy estimate). Paths are
+(N, 14): the master's 7 joints, then the slave's.
+
+``TwoArmMove`` follows such a path with both arms' position servos, under the
+execution monitor (the master's tracking, MuJoCo's warnings, and, per its
+Watch, the object in both hands). A closed-chain leg is re-chained from the
+measured state when it starts (``rechain``): the master's path keeps its
+shape, its start offset fading out over the first samples, and the slave's
+joint values are solved again by mink IK along it for the chain as the hands
+actually closed, so that the hands neither squeeze nor pull the object by
+the few millimetres that closing and the servos' sag moved them.
+``BothHands`` works both grips at once.
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from arms_bt.manipulation.behaviour import Member
+from arms_bt.manipulation.phases import BEHAVIOUR_ACCEL, BEHAVIOUR_SPEED, CONTROL_DT, Watch, behaviour_timing
+from arms_bt.planning.closed_chain import ClosedChainPlanner, SlaveIK, _SiteFK
+from arms_bt.planning.timing import TimingError, Trajectory, time_path
+from arms_bt.scene.model import SceneModel
+from arms_bt.world.pose import Mat4, inv
+
+__all__ = ["BothHands", "TwoArmMove", "TwoHandMember", "chain_now", "other_arm", "site_fk", "slave_ik", "straight_chain"]
+
+FADE = 25  # path rows over which a re-chained leg's start offset fades out
+CHECK_EVERY = 1  # servo updates between monitor checks
+
+_fk: weakref.WeakKeyDictionary[SceneModel, dict[str, _SiteFK]] = weakref.WeakKeyDictionary()
+_ik: weakref.WeakKeyDictionary[SceneModel, dict[str, SlaveIK]] = weakref.WeakKeyDictionary()
+
+
+def site_fk(scene: SceneModel, arm: str) -> _SiteFK:
+    """The tool site's forward kinematics of one arm (its arm-only model, built once per scene)."""
+    per = _fk.setdefault(scene, {})
+    if arm not in per:
+        per[arm] = _SiteFK(scene, arm)
+    return per[arm]
+
+
+def slave_ik(scene: SceneModel, arm: str) -> SlaveIK:
+    """The closed chain's warm-started mink IK of one arm (built once per scene)."""
+    per = _ik.setdefault(scene, {})
+    if arm not in per:
+        per[arm] = SlaveIK(scene, arm)
+    return per[arm]
+
+
+def other_arm(scene: SceneModel, arm: str) -> str:
+    return next(a for a in scene.arms if a != arm)
+
+
+def chain_now(scene: SceneModel, master: str, slave: str, q_master: NDArray[np.float64], q_slave: NDArray[np.float64]) -> Mat4:
+    """T_master_slave at these joint values (forward kinematics of both tool sites)."""
+    return inv(site_fk(scene, master)(q_master)) @ site_fk(scene, slave)(q_slave)
+
+
+def straight_chain(planner: ClosedChainPlanner, q_start: NDArray[np.float64], q_master_goal: NDArray[np.float64],
+                   max_states: int = 10_000) -> NDArray[np.float64] | None:
+    """The closed chain along the master's straight joint motion from q_start (14,) to q_master_goal (7,): rows
+    (N, 14) from q_start, the slave solved at every STEP of the master; None where the chain breaks or collides."""
+    planner.cache.clear()
+    planner.states, planner.max_states = 0, max_states
+    q_start = np.asarray(q_start, float)
+    planner.cache[q_start[:7].tobytes()] = q_start[7:].copy()
+    rows = planner.walk(q_start[:7].copy(), np.asarray(q_master_goal, float))
+    return None if rows is None else np.vstack([q_start, np.array(rows)])
+
+
+@dataclass(frozen=True)
+class TwoHandMember(Member):
+    """A candidate of a two-hand behaviour resolved for both arms: the master's poses (Member's), the slave's, and
+    the legs of the motion, each (N, 14) joint rows of master and slave."""
+
+    slave: str = ""
+    q_slave: tuple[NDArray[np.float64], ...] = ()  # the slave's pre (or start), contact and after joint values
+    T_slave_site_object: Mat4 | None = None  # the slave hand's grasp of the object
+    free: Trajectory | None = None  # both arms' free path to the pre-poses (the two-arm planner), timed
+    legs: tuple[NDArray[np.float64], ...] = ()  # the behaviour's own legs in order (approach, lift, carry, ...)
+
+
+@dataclass(frozen=True)
+class TwoArmMove:
+    """Follow (N, 14) rows of ``arm`` (columns 0-6) and ``other`` (7-13) together.
+
+    ``timed``: a planned path's timing; otherwise the rows are timed at a behaviour's slow speed.
+    ``rechain``: a closed-chain leg, re-chained from the measured state when it starts (see the module).
+    """
+
+    arm: str
+    other: str
+    rows: NDArray[np.float64]
+    watch: Watch = Watch(touches=None)
+    timed: Trajectory | None = None
+    rechain: bool = False
+
+    def trajectory(self) -> Trajectory:
+        return self.timed if self.timed is not None else behaviour_timing(self.rows)
+
+    def simulate(self, world: object) -> None:
+        end = self.rows[-1]
+        world.set_arm(self.arm, end[:7])  # type: ignore[attr-defined]
+        world.set_arm(self.other, end[7:])  # type: ignore[attr-defined]
+        try:
+            self.trajectory()  # timed now, while verifying: execution reuses it
+        except TimingError:
+            pass
+
+    def _measured(self, world: object) -> NDArray[np.float64]:
+        return np.concatenate([world.joint_values(self.arm), world.joint_values(self.other)])  # type: ignore[attr-defined]
+
+    def _rechained(self, scene: SceneModel, q_now: NDArray[np.float64]) -> NDArray[np.float64] | None:
+        """The rows from the measured state, the slave solved along the master for the chain as it is now."""
+        fk, ik = site_fk(scene, self.arm), slave_ik(scene, self.other)
+        T_chain = chain_now(scene, self.arm, self.other, q_now[:7], q_now[7:])
+        offset = q_now[:7] - self.rows[0, :7]
+        out = [q_now]
+        q_slave = q_now[7:]
+        for k in range(1, len(self.rows)):
+            q_master = self.rows[k, :7] + offset * max(0.0, 1.0 - k / FADE)
+            solved = ik.solve(fk(q_master) @ T_chain, q_slave)
+            if solved is None:
+                return None
+            q_slave = solved
+            out.append(np.concatenate([q_master, q_slave]))
+        return np.array(out)
+
+    def execute(self, world: object) -> Iterator[None]:
+        from arms_bt.executive.worlds import CONTROL_PERIOD, SETTLE_MAX, SETTLE_TOL, STEPS_PER_TICK
+
+        sim = world.sim  # type: ignore[attr-defined]
+        q_now = self._measured(world)
+        traj = None
+        if self.rechain and len(self.rows) > 1:
+            rows = self._rechained(sim.scene, q_now)
+            if rows is not None:
+                try:
+                    traj = time_path(rows, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL)
+                except TimingError:
+                    traj = None
+        if traj is None:
+            traj = self.trajectory()
+        d = sim.data
+        arms = sim.scene.arms
+        ctrl = np.concatenate([arms[self.arm].ctrl_adr, arms[self.other].ctrl_adr])
+        qadr = np.concatenate([arms[self.arm].qpos_adr, arms[self.other].qpos_adr])
+        every = max(1, int(round(CONTROL_PERIOD / traj.dt)))
+        stride = max(1, int(round(every * traj.dt / sim.model.opt.timestep)))
+        per_tick = max(1, STEPS_PER_TICK // stride)
+        for k, q in enumerate(traj.q[::every]):
+            d.ctrl[ctrl] = q
+            sim.step(stride)
+            world.check(q[:7])  # type: ignore[attr-defined]
+            if k % per_tick == per_tick - 1:
+                yield
+        d.ctrl[ctrl] = traj.q[-1]
+        t_end = sim.time + SETTLE_MAX
+        while sim.time < t_end and np.max(np.abs(d.qpos[qadr] - traj.q[-1])) > SETTLE_TOL:
+            sim.step(10)
+            world.check(traj.q[-1, :7])  # type: ignore[attr-defined]
+        yield
+
+
+@dataclass(frozen=True)
+class BothHands:
+    """Command both grips to ``value`` [m] together, ramped as one hand's action is, and wait ``duration``."""
+
+    arm: str
+    other: str
+    value: float
+    duration: float = 0.5
+    watch: Watch = Watch(touches=None)
+
+    def simulate(self, world: object) -> None:
+        world.set_hand(self.arm, "grip", self.value)  # type: ignore[attr-defined]
+        world.set_hand(self.other, "grip", self.value)  # type: ignore[attr-defined]
+
+    def execute(self, world: object) -> Iterator[None]:
+        from arms_bt.executive.worlds import HAND_RAMP, STEPS_PER_TICK
+
+        sim = world.sim  # type: ignore[attr-defined]
+        d, dt = sim.data, sim.model.opt.timestep
+        adr = np.array([sim.scene.arms[a].hand_ctrl("grip") for a in (self.arm, self.other)])
+        start, steps = d.ctrl[adr].copy(), int(self.duration / dt)
+        ramp = max(1, int(HAND_RAMP * steps))
+        for k in range(0, steps, STEPS_PER_TICK):
+            for j in range(k, min(k + STEPS_PER_TICK, steps), 10):
+                d.ctrl[adr] = start + (self.value - start) * min(1.0, (j + 10) / ramp)
+                sim.step(min(10, steps - j))
+                world.check()  # type: ignore[attr-defined]
+            yield
+        d.ctrl[adr] = self.value
