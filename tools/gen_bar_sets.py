@@ -4,7 +4,7 @@ bimanual_grasp: pairs of top grasps across the bar (site z down, the fingers clo
 one hand at each end, ALONG metres from the middle; ``T`` is the grasp at the +y end (T_object_site), ``other``
 the one at the -y end; the master takes the end nearer its own base. Both hands may be turned half a turn about
 the vertical (the fingers are symmetric; the wrist's range decides).
-place: per surface, T_surface_object poses of the bar lying flat, along the surface's y axis.
+place: per surface, T_surface_object poses of the bar lying flat, along the surface's y axis, a few cm across it.
 
     python tools/gen_bar_sets.py
 """
@@ -47,8 +47,8 @@ def bimanual() -> dict:
 
 def place() -> dict:
     out = []
-    for yaw in (0.0, np.pi):
-        for dx in (0.0, 0.01, -0.01):
+    for yaw in (0.0,):  # turned half a turn the hands would swap ends: no closed chain gets there
+        for dx in (0.0, 0.01, -0.01, 0.02, -0.02):
             c, s = np.cos(yaw), np.sin(yaw)
             T = np.array([[c, -s, 0.0, dx], [s, c, 0.0, 0.0], [0.0, 0.0, 1.0, HALF_HEIGHT + 0.001], [0.0, 0.0, 0.0, 1.0]])
             out.append({"id": f"at_{dx:+.3f}_yaw{int(round(np.degrees(yaw)))}", "rank": len(out), "T": _rows(T),

@@ -45,6 +45,7 @@ __all__ = ["carry_motion", "carried", "placed_world", "resolve_carry"]
 MAX_JUMP = 0.9  # [rad]
 CHECK_STEPS = 9
 CARRY_TIMEOUT = 5.0  # [s] wall-clock guard of one closed-chain query (the work budget decides first)
+CARRY_STATES = 4000  # IK-solved states one candidate's closed-chain query may spend (the rest stay for the others)
 
 
 def carried(world: WorldState, obj: str) -> bool:
@@ -68,7 +69,7 @@ def resolve_carry(ctx: PlanningContext, world: WorldState, member: Member, objec
     rows = bimanual.straight_chain(carry, q_start, member.q_pre, max_states=max(1, budget.left))
     spent = carry.states
     if rows is None:
-        planned = carry.plan(q_start, member.q_pre, timeout=min(CARRY_TIMEOUT, budget.wall_left), max_states=max(1, budget.left - spent))
+        planned = carry.plan(q_start, member.q_pre, timeout=min(CARRY_TIMEOUT, budget.wall_left), max_states=max(1, min(CARRY_STATES, budget.left - spent)))
         spent += carry.states
         rows = planned.path if planned.solved else None
         budget.spend(rrt_queries=1)

@@ -64,6 +64,7 @@ SPEC = BehaviourSpec("bimanual_grasp", 1, 1, None, "grasp", roles=("movable",), 
 IK_RESTARTS = 4
 MAX_JUMP = 0.9  # [rad] as a behaviour's own Cartesian motion allows (executive.atomic)
 CHECK_STEPS = 9  # states checked along each straight leg
+LIFT_STATES = 4000  # IK-solved states one candidate's closed-chain lift may spend where the straight one breaks
 
 
 def _pair(scene: SceneModel, world: WorldState, obj: str, arm: str, c: Candidate) -> tuple[Mat4, Mat4]:
@@ -88,6 +89,7 @@ def _others(obj: str) -> dict[str, list[list[float]]]:
 
 class BimanualGrasp(Behaviour):
     spec = SPEC
+    rank_by_motion = False  # the offline rank: hands far enough apart to hold the bar level first
 
     def precondition(self, world: WorldState, arm: str, objects: tuple[str, ...]) -> Rejection | None:
         holder = world.holder_of(objects[0])
@@ -159,10 +161,13 @@ class BimanualGrasp(Behaviour):
         T_chain = bimanual.chain_now(scene, master, slave, member.q_contact, contact.q)
         chain = ClosedChainPlanner(scene, master, slave, T_chain, lifting)
         rows = bimanual.straight_chain(chain, q_contact, member.q_after)
+        spent = chain.states
         if rows is None:
-            planned = chain.plan(q_contact, member.q_after, timeout=budget.wall_left, max_states=max(1, budget.left))
+            planned = chain.plan(q_contact, member.q_after, timeout=budget.wall_left, max_states=max(1, min(LIFT_STATES, budget.left - spent)))
             rows = planned.path if planned.solved else None
-        budget.spend(checks=chain.states)
+            spent += chain.states
+            budget.spend(rrt_queries=1)
+        budget.spend(checks=spent)
         if rows is None:
             return Rejection(Reason.NO_PATH, "the closed-chain lift")
         try:
