@@ -129,7 +129,7 @@ class Session:
         w0 = self.estimator.estimate()
         plan = Verifier(self.ctx).verify(root, w0, all_routes=self.request.all_routes)
         if self.recorder is not None:
-            self.recorder.log_plan(plan, self._site_positions, sim.time)
+            self.recorder.log_plan(plan, self._site_positions, sim.time, self._motion_positions)
         self.report.timings["verify"] = round(time.perf_counter() - t0, 4)
         self.report.add_plan(plan)
         if plan.final is None:
@@ -148,6 +148,14 @@ class Session:
         """The tool site's positions along a step's path, about every 20 ms of motion, shape (3,) each."""
         ik, qpos = self.ctx.ik[step.arm], self.ctx.qpos(step.before)
         return [ik.fk(q, qpos)[:3, 3] for q in step.path.q[::10]] + [ik.fk(step.path.q[-1], qpos)[:3, 3]]
+
+    def _motion_positions(self, step: BehStep) -> dict[str, list[np.ndarray]]:
+        """Each arm's tool-site positions along the behaviour's own motion where it moves both arms (else none)."""
+        from arms_bt.manipulation.behaviours import implementation
+
+        qpos = self.ctx.qpos(step.before)
+        return {arm: [self.ctx.ik[arm].fk(q, qpos)[:3, 3] for q in rows]
+                for arm, rows in implementation(step.behaviour).arm_paths(step.member).items()}
 
     def close(self) -> None:
         """Flush and close the recording, if any (also after a failure or an interrupt)."""

@@ -78,15 +78,23 @@ def _run(seed: int, **kwargs: object) -> tuple[Session, list[_Leg]]:
         session = Session(Request(TASK, None, seed=seed, noise=0.003, **kwargs), "run")  # type: ignore[arg-type]
         global _last_session
         _last_session = session
-        session.run()
+        try:
+            session.run()
+        finally:
+            session.close()
     finally:
         mp.undo()
     return session, legs
 
 
 @pytest.fixture(scope="module")
-def runs() -> dict[int, tuple[Session, list[_Leg]]]:
-    return {seed: _run(seed) for seed in SEEDS}
+def rrd(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("carry_bar") / "run.rrd"
+
+
+@pytest.fixture(scope="module")
+def runs(rrd) -> dict[int, tuple[Session, list[_Leg]]]:
+    return {seed: _run(seed, **({"rerun": rrd} if seed == SEEDS[-1] else {})) for seed in SEEDS}
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -194,3 +202,16 @@ def test_the_checker_accepts_carry_bar_and_rejects_bimanual_grasp_in_a_one_arm_s
     assert not result.ok
     (d,) = result.diagnostics
     assert d.code == "E019" and (d.span.line, d.span.column) == (3, 9) and "2 hands" in d.message
+
+
+def test_the_recording_draws_both_arms_along_each_two_hand_motion(runs, rrd):
+    import shutil
+    import subprocess
+    import sys
+
+    rerun = shutil.which("rerun") or str(Path(sys.executable).parent / "rerun")
+    printed = subprocess.run([rerun, "rrd", "print", str(rrd)], capture_output=True, text=True)
+    assert printed.returncode == 0, printed.stderr
+    for node in ("bimanual_grasp\\(bar\\)", "place\\(bar\\,\\ stand\\)"):
+        for arm in ("left", "right"):
+            assert f"/plan/carry_bar/linked/{node}/motion/{arm}" in printed.stdout, (node, arm)

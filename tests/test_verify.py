@@ -49,7 +49,8 @@ def test_seq_commits_to_the_first_grasp(tmp_path):
 
 @pytest.mark.parametrize(
     ("statement", "reason"),
-    [("beh bimanual_grasp(block)", "no motion yet"), ("beh pinch_grasp(block)", "no manipulation set for pinch_grasp(block)")],
+    [("beh bimanual_grasp(block)", "no manipulation set for bimanual_grasp(block)"),
+     ("beh pinch_grasp(block)", "no manipulation set for pinch_grasp(block)")],
 )
 def test_what_cannot_be_done_yet_fails_its_node_and_falls_back(tmp_path, statement, reason):
     f = tmp_path / "fallback.task"

@@ -24,8 +24,7 @@ import numpy as np
 import py_trees
 
 from arms_bt.errors import Unsupported
-from arms_bt.executive.atomic import (generate_manipulation_set, move_arm_using_plan, move_for_behavior, plan_arm_to_pose,
-                                     run_to_end, stay)
+from arms_bt.executive.atomic import generate_manipulation_set, move_arm_using_plan, move_for_behavior, plan_arm_to_pose, run_to_end, stay
 from arms_bt.executive.budget import Budget
 from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.idle_arm import after_idle_move, blocking_arm, clear_idle_arm, with_idle_move

@@ -133,6 +133,11 @@ class Behaviour(ABC):
         the arms are (a two-hand grasp or carry): its ``resolve`` plans all of it, and the arm's planned path stays put."""
         return True
 
+    def arm_paths(self, member: Member) -> dict[str, NDArray[np.float64]]:
+        """Joint paths (N, 7) per arm that the behaviour's own motion follows beyond its arm's planned path (both
+        arms' legs of a two-hand motion), for pictures; none by default."""
+        return {}
+
     def touches(self, objects: tuple[str, ...]) -> frozenset[str]:
         """Objects that the behaviour's own motion may touch (left out of its collision checks)."""
         return frozenset(objects)

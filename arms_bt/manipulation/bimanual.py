@@ -33,7 +33,7 @@ from arms_bt.planning.timing import TimingError, Trajectory, time_path
 from arms_bt.scene.model import SceneModel
 from arms_bt.world.pose import Mat4, inv
 
-__all__ = ["BothHands", "TwoArmMove", "TwoHandMember", "chain_now", "other_arm", "site_fk", "slave_ik", "straight_chain"]
+__all__ = ["BothHands", "TwoArmMove", "TwoHandMember", "arm_paths", "chain_now", "other_arm", "site_fk", "slave_ik", "straight_chain"]
 
 FADE = 25  # path rows over which a re-chained leg's start offset fades out
 CHECK_EVERY = 1  # servo updates between monitor checks
@@ -89,6 +89,14 @@ class TwoHandMember(Member):
     T_slave_site_object: Mat4 | None = None  # the slave hand's grasp of the object
     free: Trajectory | None = None  # both arms' free path to the pre-poses (the two-arm planner), timed
     legs: tuple[NDArray[np.float64], ...] = ()  # the behaviour's own legs in order (approach, lift, carry, ...)
+
+
+def arm_paths(member: Member) -> dict[str, NDArray[np.float64]]:
+    """Each arm's joint values (N, 7) along a two-hand member's motion: its free path, then its legs."""
+    assert isinstance(member, TwoHandMember)
+    rows = ([member.free.q[::10]] if member.free is not None else []) + list(member.legs)
+    both = np.vstack(rows) if rows else np.empty((0, 14))
+    return {member.arm: both[:, :7], member.slave: both[:, 7:]}
 
 
 @dataclass(frozen=True)

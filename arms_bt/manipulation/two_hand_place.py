@@ -37,7 +37,7 @@ from arms_bt.planning.closed_chain import ClosedChainPlanner
 from arms_bt.planning.collision import PLANNING_MARGIN, ArmsCollisionChecker, Held
 from arms_bt.reasons import Reason, Rejection
 from arms_bt.scene.model import GRIP_OPEN, SceneModel
-from arms_bt.world.pose import inv, translation
+from arms_bt.world.pose import translation
 from arms_bt.world.state import WorldState
 
 __all__ = ["carry_motion", "carried", "placed_world", "resolve_carry"]
@@ -69,7 +69,8 @@ def resolve_carry(ctx: PlanningContext, world: WorldState, member: Member, objec
     rows = bimanual.straight_chain(carry, q_start, member.q_pre, max_states=max(1, budget.left))
     spent = carry.states
     if rows is None:
-        planned = carry.plan(q_start, member.q_pre, timeout=min(CARRY_TIMEOUT, budget.wall_left), max_states=max(1, min(CARRY_STATES, budget.left - spent)))
+        planned = carry.plan(q_start, member.q_pre, timeout=min(CARRY_TIMEOUT, budget.wall_left),
+                             max_states=max(1, min(CARRY_STATES, budget.left - spent)))
         spent += carry.states
         rows = planned.path if planned.solved else None
         budget.spend(rrt_queries=1)

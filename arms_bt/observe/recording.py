@@ -202,12 +202,18 @@ class Recorder:
             # only the colours change: the node ids and labels logged with the tree stay (rerun's partial update)
             self.rec.log("tree/graph", rr.GraphNodes.from_fields(colors=self._colours()))
 
-    def log_plan(self, plan: Plan, site_positions: Callable[[BehStep], list[np.ndarray]], time: float) -> None:
-        """Each step's path as a line through the hand's positions, and the candidates tried."""
+    def log_plan(self, plan: Plan, site_positions: Callable[[BehStep], list[np.ndarray]], time: float,
+                 motion_positions: Callable[[BehStep], dict[str, list[np.ndarray]]] | None = None) -> None:
+        """Each step's path as a line through the hand's positions, each arm's hand along the behaviour's own
+        motion where it moves both arms (``plan/<node>/motion/<arm>``), and the candidates tried."""
         self.rec.set_time(TIMELINE, duration=time)
         for node, step in plan.steps.items():
             strip = rr.LineStrips3D([site_positions(step)], radii=[0.004], colors=[(40, 200, 80)], labels=[f"{step.arm}: {step.member.candidate}"])
             self.rec.log(f"{_plan_path(node)}/path", strip)
+            for arm, points in (motion_positions(step) if motion_positions is not None else {}).items():
+                if len(points) > 1:
+                    self.rec.log(f"{_plan_path(node)}/motion/{arm}", rr.LineStrips3D(
+                        [points], radii=[0.004], colors=[(40, 120, 220)], labels=[f"{arm}: {step.member.candidate}"]))
         for node, tried in plan.tried.items():
             chosen = plan.steps.get(node)
             outcomes = ["chosen" if chosen and (t.candidate, t.arm) == (chosen.member.candidate, chosen.arm) else t.outcome.reason

@@ -40,6 +40,9 @@ from arms_bt.manipulation.spec import BehaviourSpec
 from arms_bt.reasons import Reason, Rejection
 
 if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
     from arms_bt.execution.sim import Simulation
     from arms_bt.executive.budget import Budget
     from arms_bt.executive.context import PlanningContext
@@ -179,6 +182,9 @@ class BimanualGrasp(Behaviour):
         return bimanual.TwoHandMember(**base, slave=slave, q_slave=(pre.q, contact.q, rows[-1, 7:]),
                                       T_slave_site_object=T_site_object, free=timed,
                                       legs=(np.array([q_pre, q_contact]), rows))
+
+    def arm_paths(self, member: Member) -> dict[str, NDArray[np.float64]]:
+        return bimanual.arm_paths(member)
 
     def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
         assert isinstance(member, bimanual.TwoHandMember) and member.free is not None

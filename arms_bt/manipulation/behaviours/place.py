@@ -25,17 +25,20 @@ from arms_bt.manipulation.spec import BehaviourSpec
 from arms_bt.reasons import Reason, Rejection
 
 if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
     from arms_bt.execution.sim import Simulation
     from arms_bt.executive.budget import Budget
     from arms_bt.executive.context import PlanningContext
-    from arms_bt.manipulation import phases, two_hand_place
-    from arms_bt.manipulation import sets
+    from arms_bt.manipulation import bimanual, phases, sets, two_hand_place
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.scene.model import SceneModel
     from arms_bt.world import pose
     from arms_bt.world.state import WorldState
 else:
     two_hand_place = lazy_module("arms_bt.manipulation.two_hand_place")
+    bimanual = lazy_module("arms_bt.manipulation.bimanual")
     sets = lazy_module("arms_bt.manipulation.sets")
     pose = lazy_module("arms_bt.world.pose")
 
@@ -76,6 +79,9 @@ class Place(Behaviour):
         if len(world.holders_of(objects[0])) < 2:
             return member
         return two_hand_place.resolve_carry(ctx, world, member, objects, budget)
+
+    def arm_paths(self, member: Member) -> dict[str, NDArray[np.float64]]:
+        return bimanual.arm_paths(member) if getattr(member, "slave", "") else {}
 
     def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
         if getattr(member, "slave", ""):
