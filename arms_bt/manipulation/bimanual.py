@@ -33,7 +33,7 @@ from arms_bt.planning.timing import TimingError, Trajectory, time_path
 from arms_bt.scene.model import SceneModel
 from arms_bt.world.pose import Mat4, inv
 
-__all__ = ["BothHands", "TwoArmMove", "TwoHandMember", "arm_paths", "chain_now", "other_arm", "site_fk", "slave_ik", "straight_chain"]
+__all__ = ["BothHands", "TwoArmMove", "TwoHandMember", "arm_paths", "chain_now", "other_arm", "partner", "site_fk", "slave_ik", "straight_chain"]
 
 FADE = 25  # path rows over which a re-chained leg's start offset fades out
 CHECK_EVERY = 1  # servo updates between monitor checks
@@ -65,6 +65,21 @@ def other_arm(scene: SceneModel, arm: str) -> str:
 def chain_now(scene: SceneModel, master: str, slave: str, q_master: NDArray[np.float64], q_slave: NDArray[np.float64]) -> Mat4:
     """T_master_slave at these joint values (forward kinematics of both tool sites)."""
     return inv(site_fk(scene, master)(q_master)) @ site_fk(scene, slave)(q_slave)
+
+
+def partner(scene: SceneModel, arms: tuple[str, str], qpos: NDArray[np.float64], q: NDArray[np.float64], what: str,
+            margin: float = 0.0, ignore: frozenset[str] = frozenset()) -> str:
+    """What one of the two arms touches at q (14,), named for a report: "table (right hand, its retreat)"."""
+    from arms_bt.planning.explain import collision_partner
+
+    both = np.array(qpos, float)
+    for k, arm in enumerate(arms):
+        both[scene.arms[arm].qpos_adr] = q[7 * k:7 * k + 7]
+    for k, arm in enumerate(arms):
+        found = collision_partner(scene, arm, both, q[7 * k:7 * k + 7], None, margin, ignore)
+        if found:
+            return f"{found} ({arm} arm, {what})"
+    return f"something ({what})"
 
 
 def straight_chain(planner: ClosedChainPlanner, q_start: NDArray[np.float64], q_master_goal: NDArray[np.float64],

@@ -84,7 +84,7 @@ def resolve_carry(ctx: PlanningContext, world: WorldState, member: Member, objec
     down = bimanual.straight_chain(lower, rows[-1], member.q_contact)
     budget.spend(checks=lower.states)
     if down is None:
-        return Rejection(Reason.IN_COLLISION, f"lowering onto {surface} with both hands")
+        return Rejection(Reason.NO_PATH, f"the closed-chain lowering onto {surface}")
     q_slave_contact = down[-1, 7:]
     # the retreat: each hand back along its own -z, the object left where it lies
     ik, fk = ctx.ik[slave], bimanual.site_fk(scene, slave)
@@ -95,13 +95,15 @@ def resolve_carry(ctx: PlanningContext, world: WorldState, member: Member, objec
     budget.spend(ik_iterations=after.work, ik_solves=1)
     if not after.success or float(np.max(np.abs(after.q - q_slave_contact))) > MAX_JUMP:
         return Rejection(Reason.NO_IK, f"{slave} hand's retreat")
-    leaving = ArmsCollisionChecker(scene, arms, qpos, margin=0.0, ignore_objects=frozenset({obj}))
+    # the hands leave the object and the surface it is on (the one-hand place leaves both out of its retreat too)
+    leaving = ArmsCollisionChecker(scene, arms, qpos, margin=0.0, ignore_objects=frozenset({obj, surface}))
     a, b = down[-1], np.concatenate([member.q_after, after.q])
     retreat = np.array([a + (b - a) * t for t in np.linspace(0.0, 1.0, CHECK_STEPS)])
     bad = leaving.first_invalid(retreat)
     budget.spend(checks=leaving.checks)
     if bad < len(retreat):
-        return Rejection(Reason.IN_COLLISION, "the two hands' retreat")
+        return Rejection(Reason.IN_COLLISION, bimanual.partner(scene, arms, qpos, retreat[bad], "the retreat", 0.0,
+                                                               frozenset({obj, surface})))
     base = {f.name: getattr(member, f.name) for f in fields(Member)}
     return bimanual.TwoHandMember(**base, slave=slave, q_slave=(q_start[7:], q_slave_contact, after.q),
                                   T_slave_site_object=grasp_s.T_site_object, legs=(rows, down, np.array([a, b])))

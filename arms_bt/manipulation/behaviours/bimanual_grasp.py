@@ -145,13 +145,15 @@ class BimanualGrasp(Behaviour):
         ok = free.valid(q_pre)
         budget.spend(checks=1)
         if not ok:
-            return Rejection(Reason.IN_COLLISION, "the two arms at their pre-poses")
+            from arms_bt.planning.collision import PLANNING_MARGIN
+            return Rejection(Reason.IN_COLLISION, bimanual.partner(scene, arms, qpos, q_pre, "the pre-poses", PLANNING_MARGIN))
         touching = ArmsCollisionChecker(scene, arms, qpos, margin=0.0, ignore_objects=frozenset({obj}))
         approach = np.array([q_pre + (q_contact - q_pre) * t for t in np.linspace(0.0, 1.0, CHECK_STEPS)])
         bad = touching.first_invalid(approach)
         budget.spend(checks=touching.checks)
         if bad < len(approach):
-            return Rejection(Reason.IN_COLLISION, "the two arms' approach")
+            return Rejection(Reason.IN_COLLISION, bimanual.partner(scene, arms, qpos, approach[bad], "the approach", 0.0,
+                                                                   frozenset({obj})))
         path = planner.plan(qpos, {master: world.arms[master], slave: world.arms[slave]}, {master: member.q_pre, slave: pre.q},
                             checker=free, max_checks=budget.left, timeout=budget.wall_left)
         budget.spend(checks=path.checks, rrt_queries=1)
