@@ -183,7 +183,8 @@ def _summary(report: Report) -> None:
         held = ", ".join(f"{arm} holds {obj}" for arm, obj in facts.get("grasps", [])) or "nothing held"
         links = ", ".join(f"{a}-{b2}" for a, b2 in facts.get("links", [])) or "none"
         idle = f"; the {b['idle_arm']['arm']} arm to its rest pose first (out of the way)" if "idle_arm" in b else ""
-        print(f"  {b['node']}: {b['arm']} arm, candidate {b['candidate']}, planned in {b['planning_time'] * 1000:.0f} ms"
+        arms = f"{b['arm']} arm" if "arms" not in b else f"{b['arm']} arm (master) with the {' and '.join(b['arms'][1:])} arm"
+        print(f"  {b['node']}: {arms}, candidate {b['candidate']}, planned in {b['planning_time'] * 1000:.0f} ms"
               f" ({b.get('work', 0)} work units){idle}; then Gr: {held}; L: {links}")
     _routes(report, sys.stdout)
 

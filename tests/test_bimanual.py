@@ -105,6 +105,8 @@ def test_both_hands_put_the_bar_on_the_stand(runs, seed):
     assert [b["behaviour"] for b in r.behaviours] == ["bimanual_grasp", "place"]
     assert r.behaviours[0]["predicted"]["grasps"] == [["left", "bar"], ["right", "bar"]]  # Gr: both hands
     assert r.behaviours[1]["predicted"]["grasps"] == []
+    for b in r.behaviours:  # the report lists the two-arm nodes with both arms, the master first
+        assert b["arms"][0] == b["arm"] and sorted(b["arms"]) == ["left", "right"] and b["motion_waypoints"] > 10
     (check,) = r.final_check
     assert check["ok"] and check["surface"] == "stand"
     assert session.sim is not None

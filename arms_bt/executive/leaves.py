@@ -69,7 +69,10 @@ class PlanArmToPose(AtomicTask):
 
     def update(self) -> Status:
         step = self._ex().step(self.beh)
-        self.feedback_message = f"{len(step.path.q)} samples, {step.path.duration:.2f} s"
+        q = step.path.q
+        stays = all((row == q[0]).all() for row in q)
+        self.feedback_message = ("the arm stays: the behaviour's own motion moves both arms" if stays
+                                 else f"{len(q)} samples, {step.path.duration:.2f} s")
         return Status.SUCCESS
 
 

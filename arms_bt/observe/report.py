@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from arms_bt.executive.plan import Failure, Plan
+from arms_bt.executive.plan import BehStep, Failure, Plan
 from arms_bt.observe.outputs import write_atomic
 
 if TYPE_CHECKING:
@@ -52,6 +52,7 @@ class Report:
                 "tried": [[t.candidate, str(t.outcome)] for t in plan.tried.get(s.node, [])],
                 **({"idle_arm": {"arm": s.member.idle.arm, "to": "rest pose", "path_waypoints": len(s.member.idle.waypoints),
                                  "path_duration": round(s.member.idle.trajectory.duration, 3)}} if s.member.idle is not None else {}),
+                **_both_arms(s),
             }
             for s in plan.steps.values()
         ]
@@ -84,3 +85,13 @@ def comparable(report: dict[str, Any]) -> dict[str, Any]:
     out["behaviours"] = [{k: v for k, v in b.items() if k != "planning_time"} for b in report.get("behaviours", [])]
     out["replans"] = [{k: v for k, v in r.items() if k != "seconds"} for r in report.get("replans", [])]
     return out
+
+
+def _both_arms(step: BehStep) -> dict[str, Any]:
+    """For a behaviour whose own motion moves both arms (a two-hand grasp or carry): the arms and its motion's size."""
+    from arms_bt.manipulation.behaviours import implementation
+
+    paths = implementation(step.behaviour).arm_paths(step.member)
+    if len(paths) < 2:
+        return {}
+    return {"arms": list(paths), "motion_waypoints": max(len(p) for p in paths.values())}
