@@ -217,3 +217,31 @@ def test_the_recording_draws_both_arms_along_each_two_hand_motion(runs, rrd):
     for node in ("bimanual_grasp\\(bar\\)", "place\\(bar\\,\\ stand\\)"):
         for arm in ("left", "right"):
             assert f"/plan/carry_bar/linked/{node}/motion/{arm}" in printed.stdout, (node, arm)
+
+
+def test_where_the_straight_closed_chain_breaks_ompl_plans_the_lift_and_the_carry(monkeypatch):
+    """With the straight master motions refused, the lift and the carry come from the OMPL closed-chain planner,
+    and still keep the chain (the lowering, short and straight, is kept straight)."""
+    from arms_bt.manipulation import bimanual
+
+    straight = bimanual.straight_chain
+    refused: list[int] = []
+
+    def refuse_long(planner, q_start, q_goal, max_states=10_000):  # type: ignore[no-untyped-def]
+        if float(np.max(np.abs(np.asarray(q_goal) - np.asarray(q_start)[:7]))) > 0.2:
+            refused.append(1)
+            return None
+        return straight(planner, q_start, q_goal, max_states)
+
+    monkeypatch.setattr(bimanual, "straight_chain", refuse_long)
+    session = Session(Request(TASK, None, seed=2, noise=0.003), "verify")
+    _, plan = session.verify()
+    assert session.report.status == "success" and refused
+    scene = session.ctx.scene  # type: ignore[union-attr]
+    steps = list(plan.steps.values())
+    assert [s.behaviour for s in steps] == ["bimanual_grasp", "place"]
+    for step, rows in ((steps[0], steps[0].member.legs[1]), (steps[1], steps[1].member.legs[0])):
+        m = step.member
+        T = chain_now(scene, m.arm, m.slave, rows[0, :7], rows[0, 7:])
+        position, angle = chain_error(scene, m.arm, m.slave, rows, T)  # the lift, the carry: OMPL's
+        assert position <= 1e-3 and np.degrees(angle) <= 0.5
