@@ -69,8 +69,10 @@ class PlanArmToPose(AtomicTask):
 
     def update(self) -> Status:
         step = self._ex().step(self.beh)
-        q = step.path.q
-        stays = all((row == q[0]).all() for row in q)
+        import numpy as np  # here: compiling a tree loads no NumPy
+
+        q = np.asarray(step.path.q)
+        stays = len(q) > 1 and not np.any(q != q[0])  # atomic.stay: the behaviour's own motion moves both arms
         self.feedback_message = ("the arm stays: the behaviour's own motion moves both arms" if stays
                                  else f"{len(q)} samples, {step.path.duration:.2f} s")
         return Status.SUCCESS
