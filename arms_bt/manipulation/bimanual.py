@@ -9,11 +9,14 @@ not from Gr's two in-hand offsets (each a filtered noisy estimate). Paths are
 ``TwoArmMove`` follows such a path with both arms' position servos, under the
 execution monitor (the master's tracking, MuJoCo's warnings, and, per its
 Watch, the object in both hands). A closed-chain leg is re-chained from the
-measured state when it starts (``rechain``): the master's path keeps its
-shape, its start offset fading out over the first samples, and the slave's
-joint values are solved again by mink IK along it for the chain as the hands
-actually closed, so that the hands neither squeeze nor pull the object by
-the few millimetres that closing and the servos' sag moved them.
+arms' position commands when it starts (``rechain``): the master's path
+keeps its shape, its start offset fading out over the first samples, and the
+slave's joint values are solved again by mink IK along it for the chain that
+the commands hold now (the hands closed on the object there). Starting from
+the commands, not from the encoders, leaves each servo's sag under the load
+as it is: started from the encoders, the servos would take up the sag at the
+first sample, each arm by its own amount, and turn the object in the grip
+(measured: 2.3 deg against 1.7 deg at most over seeds 0-5).
 ``BothHands`` works both grips at once.
 """
 
@@ -141,11 +144,14 @@ class TwoArmMove:
         except TimingError:
             pass
 
-    def _measured(self, world: object) -> NDArray[np.float64]:
-        return np.concatenate([world.joint_values(self.arm), world.joint_values(self.other)])  # type: ignore[attr-defined]
+    def _commanded(self, world: object) -> NDArray[np.float64]:
+        """Both arms' position commands now (the servos hold the arms there, less their sag under the load)."""
+        sim = world.sim  # type: ignore[attr-defined]
+        arms = sim.scene.arms
+        return np.concatenate([sim.data.ctrl[arms[self.arm].ctrl_adr], sim.data.ctrl[arms[self.other].ctrl_adr]])
 
     def _rechained(self, scene: SceneModel, q_now: NDArray[np.float64]) -> NDArray[np.float64] | None:
-        """The rows from the measured state, the slave solved along the master for the chain as it is now."""
+        """The rows from the commanded state q_now, the slave solved along the master for the chain it commands."""
         fk, ik = site_fk(scene, self.arm), slave_ik(scene, self.other)
         T_chain = chain_now(scene, self.arm, self.other, q_now[:7], q_now[7:])
         offset = q_now[:7] - self.rows[0, :7]
@@ -164,10 +170,9 @@ class TwoArmMove:
         from arms_bt.executive.worlds import CONTROL_PERIOD, SETTLE_MAX, SETTLE_TOL, STEPS_PER_TICK
 
         sim = world.sim  # type: ignore[attr-defined]
-        q_now = self._measured(world)
         traj = None
         if self.rechain and len(self.rows) > 1:
-            rows = self._rechained(sim.scene, q_now)
+            rows = self._rechained(sim.scene, self._commanded(world))
             if rows is not None:
                 try:
                     traj = time_path(rows, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL)
