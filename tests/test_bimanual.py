@@ -245,3 +245,26 @@ def test_where_the_straight_closed_chain_breaks_ompl_plans_the_lift_and_the_carr
         T = chain_now(scene, m.arm, m.slave, rows[0, :7], rows[0, 7:])
         position, angle = chain_error(scene, m.arm, m.slave, rows, T)  # the lift, the carry: OMPL's
         assert position <= 1e-3 and np.degrees(angle) <= 0.5
+
+
+def test_a_two_arm_leg_beyond_the_joint_range_is_refused_before_anything_moves(runs):
+    from arms_bt.execution.monitor import MotionStopped
+    from arms_bt.execution.sim import Simulation
+
+    scene = runs[SEEDS[0]][0].sim.scene  # type: ignore[union-attr]
+    sim = Simulation(scene, 0)
+    ctrl = np.concatenate([scene.arms["left"].ctrl_adr, scene.arms["right"].ctrl_adr])
+    q, t0 = sim.data.ctrl[ctrl].copy(), sim.time
+    beyond = q.copy()
+    beyond[7 + 3] = scene.arms["right"].upper[3] + 0.3  # the right arm's elbow past its range
+
+    class World:  # what the phase reads of a PhysicalWorld
+        pass
+
+    world = World()
+    world.sim = sim  # type: ignore[attr-defined]
+    with pytest.raises(MotionStopped) as stopped:
+        list(TwoArmMove("left", "right", np.array([q, beyond])).execute(world))  # type: ignore[arg-type]
+    assert stopped.value.rejection.reason is Reason.UNSAFE and not stopped.value.moving
+    assert stopped.value.rejection.detail.startswith("right arm: joint 4")
+    assert np.array_equal(sim.data.ctrl[ctrl], q) and sim.time == t0  # no sample sent, no step taken

@@ -17,7 +17,10 @@ the commands, not from the encoders, leaves each servo's sag under the load
 as it is: started from the encoders, the servos would take up the sag at the
 first sample, each arm by its own amount, and turn the object in the grip
 (measured: 2.3 deg against 1.7 deg at most over seeds 0-5).
-``BothHands`` works both grips at once.
+Every leg passes the safety check before its first sample is sent, each
+arm's columns against that arm's limits and its current command (a plain
+leg a few milliradians off where the leg before left the commands is
+re-anchored there first). ``BothHands`` works both grips at once.
 """
 
 from __future__ import annotations
@@ -29,10 +32,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from arms_bt.execution.safety import START_BOUND, Limits, check_trajectory
 from arms_bt.manipulation.behaviour import Member
-from arms_bt.manipulation.phases import BEHAVIOUR_ACCEL, BEHAVIOUR_SPEED, CONTROL_DT, Watch, behaviour_timing
+from arms_bt.manipulation.phases import BEHAVIOUR_ACCEL, BEHAVIOUR_SPEED, CONTROL_DT, START_TOL, Watch, behaviour_timing
 from arms_bt.planning.closed_chain import ClosedChainPlanner, SlaveIK, _SiteFK
-from arms_bt.planning.timing import TimingError, Trajectory, time_path
+from arms_bt.planning.timing import TimingError, Trajectory, reanchored, time_path
+from arms_bt.reasons import Rejection
 from arms_bt.scene.model import SceneModel
 from arms_bt.world.pose import Mat4, inv
 
@@ -122,7 +127,9 @@ class TwoArmMove:
     """Follow (N, 14) rows of ``arm`` (columns 0-6) and ``other`` (7-13) together.
 
     ``timed``: a planned path's timing; otherwise the rows are timed at a behaviour's slow speed.
-    ``rechain``: a closed-chain leg, re-chained from the measured state when it starts (see the module).
+    ``rechain``: a closed-chain leg, re-chained from the commanded state when it starts (see the module).
+    ``shift``: the planned joint motion moved to start where the arms are commanded (a retreat that follows a
+    re-chained leg, whose end the re-chaining moved by a few hundredths of a radian).
     """
 
     arm: str
@@ -131,6 +138,7 @@ class TwoArmMove:
     watch: Watch = Watch(touches=None)
     timed: Trajectory | None = None
     rechain: bool = False
+    shift: bool = False  # the planned motion from where the arms are commanded (after a re-chained leg): the hands' retreat
 
     def trajectory(self) -> Trajectory:
         return self.timed if self.timed is not None else behaviour_timing(self.rows)
@@ -149,6 +157,18 @@ class TwoArmMove:
         sim = world.sim  # type: ignore[attr-defined]
         arms = sim.scene.arms
         return np.concatenate([sim.data.ctrl[arms[self.arm].ctrl_adr], sim.data.ctrl[arms[self.other].ctrl_adr]])
+
+    def _refuse_unsafe(self, sim: object, traj: Trajectory, q_cmd: NDArray[np.float64], every: int) -> None:
+        """Each arm's part of the trajectory through the safety check before anything moves (its start against
+        where that arm is commanded now): MotionStopped, nothing moved, if refused."""
+        from arms_bt.execution.monitor import MotionStopped
+
+        for k, arm in enumerate((self.arm, self.other)):
+            info = sim.scene.arms[arm]  # type: ignore[attr-defined]
+            cols = slice(7 * k, 7 * k + 7)
+            refused = check_trajectory(Trajectory(traj.dt, traj.q[:, cols]), Limits(info.lower, info.upper), q_cmd[cols], None, every)
+            if refused is not None:
+                raise MotionStopped(Rejection(refused.reason, f"{arm} arm: {refused.detail}"), sim.time, moving=False)  # type: ignore[attr-defined]
 
     def _rechained(self, scene: SceneModel, q_now: NDArray[np.float64]) -> NDArray[np.float64] | None:
         """The rows from the commanded state q_now, the slave solved along the master for the chain it commands."""
@@ -170,9 +190,10 @@ class TwoArmMove:
         from arms_bt.executive.worlds import CONTROL_PERIOD, SETTLE_MAX, SETTLE_TOL, STEPS_PER_TICK
 
         sim = world.sim  # type: ignore[attr-defined]
+        q_cmd = self._commanded(world)
         traj = None
         if self.rechain and len(self.rows) > 1:
-            rows = self._rechained(sim.scene, self._commanded(world))
+            rows = self._rechained(sim.scene, q_cmd)
             if rows is not None:
                 try:
                     traj = time_path(rows, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL)
@@ -180,11 +201,17 @@ class TwoArmMove:
                     traj = None
         if traj is None:
             traj = self.trajectory()
+            off = float(np.max(np.abs(q_cmd - traj.q[0])))
+            if self.shift:
+                traj = Trajectory(traj.dt, traj.q + (q_cmd - traj.q[0]))
+            elif START_TOL < off <= START_BOUND:  # the commands a leg before left a few mrad off its plan
+                traj = reanchored(traj, q_cmd)
+        every = max(1, int(round(CONTROL_PERIOD / traj.dt)))
+        self._refuse_unsafe(sim, traj, q_cmd, every)
         d = sim.data
         arms = sim.scene.arms
         ctrl = np.concatenate([arms[self.arm].ctrl_adr, arms[self.other].ctrl_adr])
         qadr = np.concatenate([arms[self.arm].qpos_adr, arms[self.other].qpos_adr])
-        every = max(1, int(round(CONTROL_PERIOD / traj.dt)))
         stride = max(1, int(round(every * traj.dt / sim.model.opt.timestep)))
         per_tick = max(1, STEPS_PER_TICK // stride)
         for k, q in enumerate(traj.q[::every]):

@@ -136,7 +136,7 @@ def carry_motion(member: Member, objects: tuple[str, ...]) -> tuple[Phase, ...]:
         bimanual.TwoArmMove(master, slave, carry, both, rechain=True),
         bimanual.TwoArmMove(master, slave, down, both, rechain=True),
         bimanual.BothHands(master, slave, GRIP_OPEN),
-        bimanual.TwoArmMove(master, slave, retreat),
+        bimanual.TwoArmMove(master, slave, retreat, shift=True),
     )
 
 
