@@ -7,7 +7,8 @@ the object) and MuJoCo's contact list and joint encoders, never a
 perturbation's own record, and gives the first violation as a
 :class:`~arms_bt.reasons.Rejection`:
 
-- ``LOST_GRASP``: an object the phase keeps is no longer held by the hand;
+- ``LOST_GRASP``: an object the phase keeps is no longer held by the hand (or by
+  one of the other hands that the phase says keep it too);
 - ``SLIPPED``: where the phase watches slip, a kept object's in-hand offset in W_est has moved from its
   value when the phase began by more than SLIP_BOUND / SLIP_ANGLE_BOUND beyond six sigmas of noise;
 - ``UNPLANNED_CONTACT``: during a contact-free (planned) motion the arm, or
@@ -88,7 +89,7 @@ class Monitor:
         self._slip_from = {}
         if watch.slip and self.estimator is not None:
             for obj in watch.keeps:
-                now = self.estimator.in_hand(obj)
+                now = self.estimator.in_hand(arm, obj)
                 if now is not None:
                     self._slip_from[obj] = now[0]
         me = self._arms.index(arm)
@@ -119,9 +120,10 @@ class Monitor:
             return None
         if self.watch.keeps:
             held = self.sim.held()  # both pads on the object: the tactile Gr that the estimator reads too
-            lost = next((obj for obj in self.watch.keeps if (self.arm, obj) not in held), None)
-            if lost is not None:
-                return Rejection(Reason.LOST_GRASP, lost)
+            for hand in (self.arm, *self.watch.also):
+                lost = next((obj for obj in self.watch.keeps if (hand, obj) not in held), None)
+                if lost is not None:
+                    return Rejection(Reason.LOST_GRASP, lost if hand == self.arm else f"{lost} (out of the {hand} hand)")
         if self._slip_from:
             slipped = self._slipped()
             if slipped is not None:
@@ -142,9 +144,9 @@ class Monitor:
         return None
 
     def _slipped(self) -> Rejection | None:
-        assert self.estimator is not None
+        assert self.estimator is not None and self.arm is not None
         for obj, T0 in self._slip_from.items():
-            now = self.estimator.in_hand(obj)
+            now = self.estimator.in_hand(self.arm, obj)
             if now is None:
                 continue  # not held any more: LOST_GRASP says so
             T, sigma = now

@@ -128,6 +128,16 @@ class Behaviour(ABC):
         beyond that arm (a second arm's poses and paths), or the reason it cannot be; by default as it is."""
         return member
 
+    def plans_approach(self, world: WorldState, objects: tuple[str, ...]) -> bool:
+        """PLAN ARM TO POSE brings the arm to the pre-pose (True); False for a motion of both arms that starts where
+        the arms are (a two-hand grasp or carry): its ``resolve`` plans all of it, and the arm's planned path stays put."""
+        return True
+
+    def arm_paths(self, member: Member) -> dict[str, NDArray[np.float64]]:
+        """Joint paths (N, 7) per arm that the behaviour's own motion follows beyond its arm's planned path (both
+        arms' legs of a two-hand motion), for pictures; none by default."""
+        return {}
+
     def touches(self, objects: tuple[str, ...]) -> frozenset[str]:
         """Objects that the behaviour's own motion may touch (left out of its collision checks)."""
         return frozenset(objects)

@@ -211,7 +211,7 @@ class SocketWatch:
         from arms_bt.execution.monitor import MotionStopped
 
         sim = self.world.sim
-        held = self.world.estimator.in_hand(self.tool)
+        held = self.world.estimator.in_hand(self.arm, self.tool)
         if held is None:
             return  # not in the hand: the monitor's LOST_GRASP says so
         offset, sigma = held
