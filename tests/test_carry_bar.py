@@ -66,8 +66,10 @@ def test_both_hands_carry_the_bar_along_a_closed_chain_path_in_physics(carry_bar
     """Both hands close on the bar near its ends; a master-slave path lifts it 15 cm and turns it 0.2 rad; executed
     in MuJoCo, the hand-to-hand transform stays within 10 mm and 3 deg of the one the hands closed at, both hands
     hold the bar all along, and it arrives level."""
+    from arms_bt.execution.estimator import Estimator
+    from arms_bt.executive.worlds import PhysicalWorld
+    from arms_bt.manipulation.bimanual import TwoArmMove
     from arms_bt.manipulation.phases import BEHAVIOUR_ACCEL, BEHAVIOUR_SPEED, CONTROL_DT
-    from arms_bt.manipulation.two_arm_phases import BothArmsMotion
     from arms_bt.planning.closed_chain import ClosedChainPlanner, chain_error
     from arms_bt.planning.collision import ArmsCollisionChecker, Held
     from arms_bt.planning.joint_planner import seed_planning
@@ -114,13 +116,10 @@ def test_both_hands_carry_the_bar_along_a_closed_chain_path_in_physics(carry_bar
     assert position <= 1e-3 and np.degrees(angle) <= 0.5  # planned
     timed = time_path(path.path, CONTROL_DT, vmax=BEHAVIOUR_SPEED, amax=BEHAVIOUR_ACCEL)
 
-    class World:  # what the phase reads of a PhysicalWorld
-        pass
-
-    world = World()
-    world.sim = sim  # type: ignore[attr-defined]
+    world = PhysicalWorld(sim, Estimator(sim, 0.0, 1))  # no phase begun: the monitor watches MuJoCo's warnings
+    sim.data.ctrl[ctrl] = measured  # the arms commanded where they stand, where the planned path starts
     executed, held_all_along = [], True
-    for _ in BothArmsMotion("left", "right", timed).execute(world):  # type: ignore[arg-type]
+    for _ in TwoArmMove("left", "right", timed.q, timed=timed).execute(world):
         executed.append(np.concatenate([sim.data.qpos[arms["left"].qpos_adr], sim.data.qpos[arms["right"].qpos_adr]]))
         held_all_along &= sim.holds("left", "bar") and sim.holds("right", "bar")
     position, angle = chain_error(carry_bar, "left", "right", np.array(executed), T_master_slave)

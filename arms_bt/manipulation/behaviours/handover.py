@@ -44,7 +44,7 @@ if TYPE_CHECKING:
     from arms_bt.execution.sim import Simulation
     from arms_bt.executive.budget import Budget
     from arms_bt.executive.context import PlanningContext
-    from arms_bt.manipulation import phases, sets, two_arm_phases
+    from arms_bt.manipulation import bimanual, phases, sets, two_arm_phases
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.planning.timing import Trajectory
     from arms_bt.scene import model
@@ -56,6 +56,7 @@ else:
     phases = lazy_module("arms_bt.manipulation.phases")
     sets = lazy_module("arms_bt.manipulation.sets")
     two_arm_phases = lazy_module("arms_bt.manipulation.two_arm_phases")
+    bimanual = lazy_module("arms_bt.manipulation.bimanual")
     model = lazy_module("arms_bt.scene.model")
     pose = lazy_module("arms_bt.world.pose")
     state = lazy_module("arms_bt.world.state")
@@ -261,7 +262,7 @@ class Handover(Behaviour):
         meeting = phases.Watch(touches=None)  # two hands at one object: contacts between them are the point
         return (
             phases.HandAction(receiver, "grip", RECEIVER_OPEN, 0.3, meeting),
-            two_arm_phases.BothArmsMotion(member.arm, receiver, member.meet),
+            bimanual.TwoArmMove(member.arm, receiver, member.meet.q, meeting, timed=member.meet),
             phases.ArmMotion.between(receiver, q_pre, q_contact, touches=None),
             phases.HandAction(receiver, "grip", model.GRIP_CLOSED, watch=meeting),
             two_arm_phases.ReleaseWhenHeld(member.arm, receiver, objects[0], member.giver_opens_to,
