@@ -45,6 +45,24 @@ def test_the_block_passes_from_the_left_hand_to_the_right_and_into_the_tray(seed
     assert all(reason.startswith("no IK") for reason in counts)  # the tray is beyond the reach of the hand that took it
     (check,) = r.final_check
     assert check["ok"] and check["surface"] == "tray"
+    assert r.behaviours[1]["arms"] == ["left", "right"]  # the hand-over's own motion moves both arms
+
+
+def test_the_recording_draws_both_arms_meeting_for_the_hand_over(tmp_path):
+    import shutil
+    import subprocess
+    import sys
+
+    rrd = tmp_path / "h.rrd"
+    session = Session(Request(TASK, None, seed=0, noise=0.003, rerun=rrd), "verify")
+    session.run()
+    session.close()
+    rerun = shutil.which("rerun") or str(Path(sys.executable).parent / "rerun")
+    printed = subprocess.run([rerun, "rrd", "print", str(rrd)], capture_output=True, text=True)
+    assert printed.returncode == 0, printed.stderr
+    node = "/plan/handover/choose/route\\ handover/linked/handover\\(block\\)\\ arm\\ left"
+    for arm in ("left", "right"):
+        assert f"{node}/motion/{arm}" in printed.stdout, arm
 
 
 def test_the_giver_keeps_the_block_when_the_receiver_does_not_hold_it(handover_scene):

@@ -255,6 +255,15 @@ class Handover(Behaviour):
                               T_site_object=T_site_object, T_receiver_after=T_after,
                               q_receiver=(q_pre, q_contact, q_after), meet=timed)
 
+    def arm_paths(self, member: Member) -> dict[str, NDArray[np.float64]]:
+        """Both arms' legs of the meeting (the .rrd draws them beside the giver's planned path)."""
+        import numpy as np
+
+        if not isinstance(member, HandoverMember) or member.meet is None:
+            return {}
+        q = np.vstack([member.meet.q[::10], member.meet.q[-1:]])  # every tenth control sample, and the end
+        return {member.arm: q[:, :7], member.receiver: q[:, 7:]}
+
     def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
         assert isinstance(member, HandoverMember) and member.meet is not None
         import numpy as np
