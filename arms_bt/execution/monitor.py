@@ -65,22 +65,29 @@ class Monitor:
             self._object_of[list(obj.geoms)] = i
         self._movable = np.array([obj.qpos_adr is not None for obj in scene.objects.values()] + [False])  # [-1]: none
         self._latching = np.array([int(w) for w in _LATCHING])
+        self._warning_number = sim.data.warning.number  # a view of MuJoCo's warning counters (read in place)
+        self._latch_mask = np.zeros(len(self._warning_number), dtype=np.int64)
+        self._latch_mask[self._latching] = 1
         self._warnings = self._warning_counts()
+        self._warning_sum = int(self._warnings.sum())
         self.arm: str | None = None
         self.watch = Watch()
         self.latched: Rejection | None = None
         self._mine = self._foreign = np.zeros(m.ngeom, dtype=bool)
-        self._qadr = np.zeros(0, dtype=int)
+        self._bad: NDArray[np.bool_] | None = None  # [a, b]: a contact between geoms a and b breaks the phase's watch
+        self._q: slice | NDArray[np.int64] = np.zeros(0, dtype=int)
 
     def _warning_counts(self) -> NDArray[np.int64]:
-        return np.asarray(self.sim.data.warning.number)[self._latching].copy()
+        return np.asarray(self._warning_number)[self._latching].copy()
 
     def begin(self, arm: str, watch: Watch) -> None:
         """The phase that starts now: its masks of what is the arm's own and what it must not touch."""
         self.arm, self.watch = arm, watch
         me = self._arms.index(arm)
         info = self.sim.scene.arms[arm]
-        self._qadr = np.asarray(info.qpos_adr)
+        qadr = np.asarray(info.qpos_adr)
+        contiguous = len(qadr) and bool((np.diff(qadr) == 1).all())
+        self._q = slice(int(qadr[0]), int(qadr[-1]) + 1) if contiguous else qadr  # a slice reads qpos without a copy
         ngeom = len(self._arm_of)
         kept = np.isin(self._object_of, [self._objects.index(o) for o in watch.keeps])
         if watch.contact_free:
@@ -92,13 +99,16 @@ class Monitor:
             self._foreign = ((self._arm_of >= 0) & (self._arm_of != me)) | (self._movable[self._object_of] & ~allowed)
         else:
             self._mine = self._foreign = np.zeros(ngeom, dtype=bool)
+        # one table over geom pairs: a contact is bad when one side is the arm's own and the other foreign
+        bad = np.outer(self._mine, self._foreign)
+        self._bad = (bad | bad.T) if bad.any() else None
 
     def check(self, q_cmd: NDArray[np.float64] | None = None) -> Rejection | None:
         """The first violation now of the current phase's expectations, or None."""
-        if self.latched is None:
-            counts = self._warning_counts()
-            if (counts != self._warnings).any():
-                which = [w.name for w, a, b in zip(_LATCHING, counts, self._warnings) if a != b]
+        if self.latched is None and int(self._warning_number @ self._latch_mask) != self._warning_sum:
+            counts = self._warning_counts()  # the counters only grow: a changed sum is a new latching warning
+            which = [w.name for w, a, b in zip(_LATCHING, counts, self._warnings) if a != b]
+            if which:
                 self.latched = Rejection(Reason.UNSTABLE, ", ".join(which))
         if self.latched is not None:
             return self.latched
@@ -110,17 +120,18 @@ class Monitor:
             if lost is not None:
                 return Rejection(Reason.LOST_GRASP, lost)
         d = self.sim.data
-        pairs = d.contact.geom[: d.ncon]
-        a, b = pairs[:, 0], pairs[:, 1]
-        bad = (self._mine[a] & self._foreign[b]) | (self._mine[b] & self._foreign[a])
-        if bad.any():
-            k = int(np.argmax(bad))
-            ours, other = (int(a[k]), int(b[k])) if self._mine[a[k]] else (int(b[k]), int(a[k]))
-            return Rejection(Reason.UNPLANNED_CONTACT, f"{self._name(ours)} with {self._name(other)}")
+        if self._bad is not None and d.ncon:
+            pairs = d.contact.geom[: d.ncon]
+            bad = self._bad[pairs[:, 0], pairs[:, 1]]
+            if bad.any():
+                k = int(np.argmax(bad))
+                a, b = int(pairs[k, 0]), int(pairs[k, 1])
+                ours, other = (a, b) if self._mine[a] else (b, a)
+                return Rejection(Reason.UNPLANNED_CONTACT, f"{self._name(ours)} with {self._name(other)}")
         if q_cmd is not None:
-            err = np.abs(d.qpos[self._qadr] - q_cmd)
-            j = int(np.argmax(err))
-            if err[j] > TRACKING_BOUND:
+            err = np.abs(d.qpos[self._q] - q_cmd)
+            if err.max() > TRACKING_BOUND:
+                j = int(np.argmax(err))
                 return Rejection(Reason.TRACKING, f"joint {j + 1} {err[j]:.2f} rad behind")
         return None
 

@@ -137,41 +137,56 @@ class Simulation:
         return self.touching(pads, self.scene.objects[obj].geoms) == pads
 
     def _index_touch(self) -> None:
-        """Lookups for held(): each finger pad's (arm, bit) and the movable objects each geom belongs to."""
+        """Lookups for held(): a table over geom pairs of what a contact between them says about the hands.
+
+        ``_pad_code[a, b]`` is 0 unless one of a, b is a finger pad and the other belongs to movable objects;
+        then it indexes ``_pad_hits``: the (arm index, pad bit, object index) that such a contact sets.
+        """
         self._arm_names = tuple(self.scene.arms)
         self._movable = tuple(n for n, o in self.scene.objects.items() if o.qpos_adr is not None)
-        self._pad_bit = {g: (i, 1 << k) for i, a in enumerate(self.scene.arms.values()) for k, g in enumerate(sorted(a.pad_geoms))}
+        pad_bit = {g: (i, 1 << k) for i, a in enumerate(self.scene.arms.values()) for k, g in enumerate(sorted(a.pad_geoms))}
         self._all_pads = tuple((1 << len(a.pad_geoms)) - 1 for a in self.scene.arms.values())
         objects_of: dict[int, tuple[int, ...]] = {}
         for k, name in enumerate(self._movable):
             for g in self.scene.objects[name].geoms:
                 objects_of[g] = (*objects_of.get(g, ()), k)
-        self._objects_of = objects_of
-        self._is_pad = np.zeros(self.model.ngeom, dtype=bool)
-        self._is_pad[list(self._pad_bit)] = True
+        ngeom = self.model.ngeom
+        self._pad_code = np.zeros((ngeom, ngeom), dtype=np.int32)
+        self._pad_hits: list[tuple[tuple[int, int, int], ...]] = [()]
+        pairs = {(a, b) for pad in pad_bit for other in objects_of for a, b in ((pad, other), (other, pad))}
+        for a, b in sorted(pairs):
+            hits = tuple((bit[0], bit[1], k) for pad, other in ((a, b), (b, a))
+                         for bit in [pad_bit.get(pad)] if bit is not None for k in objects_of.get(other, ()))
+            if hits:
+                self._pad_code[a, b] = len(self._pad_hits)
+                self._pad_hits.append(hits)
+        self._held_key: bytes | None = None  # the contact pairs that the cached reading below was made from
+        self._held: list[tuple[str, str]] = []
 
     def held(self) -> list[tuple[str, str]]:
         """(arm, movable object) for every hand that holds one by touch (both pads on it), arms in the scene's order.
 
-        The same reading as ``holds`` for every pair, in one pass over the contacts (it runs before every slice of physics).
+        The same reading as ``holds`` for every pair, in one table look-up over the contacts; it depends only on
+        which geoms touch, so it is cached on the contact pairs (the payload controller before a slice of physics
+        and the monitor after the one before read the same contacts).
         """
         n = self.data.ncon
         if not n:
             return []
         pairs = self.data.contact.geom[:n]
-        pads = self._is_pad[pairs]
-        if not pads.any():
-            return []  # no finger pad touches anything (most slices of a motion)
-        on_pad = pads.any(axis=1)
-        pad_bit, objects_of = self._pad_bit, self._objects_of
-        touched: dict[tuple[int, int], int] = {}  # (arm index, object index) -> bits of the pads that touch it
-        for a, b in pairs[on_pad].tolist():
-            for pad, other in ((a, b), (b, a)):
-                bit = pad_bit.get(pad)
-                if bit is not None:
-                    for k in objects_of.get(other, ()):
-                        touched[bit[0], k] = touched.get((bit[0], k), 0) | bit[1]
-        return [(self._arm_names[i], self._movable[k]) for (i, k), bits in sorted(touched.items()) if bits == self._all_pads[i]]
+        key = pairs.tobytes()
+        if key == self._held_key:
+            return list(self._held)
+        codes = self._pad_code[pairs[:, 0], pairs[:, 1]]
+        out: list[tuple[str, str]] = []
+        if codes.any():  # some finger pad touches a movable object
+            touched: dict[tuple[int, int], int] = {}  # (arm index, object index) -> bits of the pads that touch it
+            for code in set(codes[codes > 0].tolist()):
+                for arm, bit, k in self._pad_hits[code]:
+                    touched[arm, k] = touched.get((arm, k), 0) | bit
+            out = [(self._arm_names[i], self._movable[k]) for (i, k), bits in sorted(touched.items()) if bits == self._all_pads[i]]
+        self._held_key, self._held = key, out
+        return list(out)
 
     def touching(self, geoms_a: frozenset[int], geoms_b: frozenset[int]) -> set[int]:
         """Geoms of ``geoms_a`` in contact with any geom of ``geoms_b``."""

@@ -9,8 +9,11 @@ outcome), ``tree/graph`` (the compiled tree, nodes coloured by status) and
 (simulation seconds).
 
 Body poses are sampled into NumPy buffers while the simulation steps and sent
-in columns (``rr.send_columns``) at each flush, so recording costs little
-wall time. The file is written in place from the start (the stream is opened
+at each flush as one Arrow record batch (``rr.send_record_batch``: a column of
+translations and one of quaternions per moving body, one shared ``sim`` time
+column), which rerun splits into one chunk per body; the tree's status changes
+(``tree/log`` and the graph's colours) are buffered the same way and sent in
+columns (``rr.send_columns``) at the flush, so recording costs little wall time. The file is written in place from the start (the stream is opened
 before the scene loads, :meth:`Recorder.attach` adds the scene) and flushed
 to disk every ``FLUSH_PERIOD`` of simulated time, so that even a killed
 process leaves a file that ``rerun rrd print`` reads up to about that long
@@ -31,6 +34,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import py_trees
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -51,6 +55,8 @@ FLUSH_PERIOD = 1.0  # [s] of simulated time between flushes to disk (or to the v
 STILL = 1e-5  # [m, and quaternion components] a body within this of its last sent pose is not sent again
 FLUSH_DEADLINE = 2.0  # [s] of wall time one flush may wait
 VIEWER_PORT = 9876  # rerun's default, where rr.spawn() starts the viewer
+_TRANSFORM_COLUMNS = (("Transform3D:translation", "rerun.components.Translation3D", 3),
+                      ("Transform3D:quaternion", "rerun.components.RotationQuat", 4))  # as rr.Transform3D.columns has them
 
 
 def blueprint() -> rrb.Blueprint:
@@ -88,6 +94,7 @@ class Recorder:
         self._next_flush = FLUSH_PERIOD
         self._node_ids: list[str] = []
         self._status: dict[str, str] = {}
+        self._events: list[tuple[float, str, str, list[tuple[int, int, int]] | None]] = []  # (time, text, level, colours)
         if scene is not None:
             self.attach(scene)
 
@@ -96,8 +103,15 @@ class Recorder:
         self.scene = scene
         m = scene.model
         self._bodies = sorted({int(m.geom_bodyid[g]) for g in range(m.ngeom)} - {0})
-        self._sent: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # body -> the last pose sent
+        nb = len(self._bodies)
+        self._sent_pos, self._sent_quat = np.zeros((nb, 3)), np.zeros((nb, 4))  # each body's last pose sent
+        self._has_sent = np.zeros(nb, dtype=bool)
         self._paths = {b: self._body_path(b) for b in self._bodies}
+        self._fields = [tuple(pa.field(f"/{self._paths[b]}:{comp}", pa.list_(pa.list_(pa.field("item", pa.float32(), False), width)),
+                                  metadata={"rerun:kind": "data", "rerun:entity_path": f"/{self._paths[b]}",
+                                            "rerun:archetype": "rerun.archetypes.Transform3D",
+                                            "rerun:component": comp, "rerun:component_type": ctype})
+                         for comp, ctype, width in _TRANSFORM_COLUMNS) for b in self._bodies]
         self._log_shapes()
 
     def _viewer_gone(self, why: str) -> None:
@@ -159,22 +173,50 @@ class Recorder:
             self.sync()
 
     def flush(self) -> None:
+        """Send what was buffered since the last flush: the moving bodies' poses and the tree's status changes."""
+        self._flush_events()
         if not self._times:
             return
         times = np.array(self._times)
-        pos, quat = np.array(self._pos), np.array(self._quat)
-        for k, b in enumerate(self._bodies):
-            p0, q0 = pos[0, k], quat[0, k]
-            sent = self._sent.get(b)
-            still = bool(np.abs(pos[:, k] - p0).max() < STILL and np.abs(quat[:, k] - q0).max() < STILL)
-            if still and sent is not None and np.abs(sent[0] - p0).max() < STILL and np.abs(sent[1] - q0).max() < STILL:
-                continue  # a body that has not moved since it was last sent (the table, a resting arm): its pose holds
-            self._sent[b] = (p0.copy(), q0.copy()) if still else (pos[-1, k].copy(), quat[-1, k].copy())
-            self.rec.send_columns(
-                self._paths[b], indexes=[rr.TimeColumn(TIMELINE, duration=times)],
-                columns=rr.Transform3D.columns(translation=pos[:, k], quaternion=quat[:, k][:, [1, 2, 3, 0]]),
-            )
+        pos, quat = np.array(self._pos), np.array(self._quat)  # (samples, bodies, 3 or 4)
         self._times, self._pos, self._quat = [], [], []
+        p0, q0 = pos[0], quat[0]
+        still = (np.abs(pos - p0).max(axis=(0, 2)) < STILL) & (np.abs(quat - q0).max(axis=(0, 2)) < STILL)
+        unchanged = (self._has_sent & (np.abs(self._sent_pos - p0).max(axis=1) < STILL)
+                     & (np.abs(self._sent_quat - q0).max(axis=1) < STILL))
+        send = ~(still & unchanged)  # a body that has not moved since it was last sent (the table, a resting arm): its pose holds
+        if not send.any():
+            return
+        self._sent_pos[send] = np.where(still[:, None], p0, pos[-1])[send]
+        self._sent_quat[send] = np.where(still[:, None], q0, quat[-1])[send]
+        self._has_sent |= send
+        n = len(times)
+        offsets = pa.array(np.arange(n + 1, dtype=np.int32))  # one pose per row (a list of one component)
+        pos32 = pos.astype(np.float32)
+        quat32 = quat[:, :, [1, 2, 3, 0]].astype(np.float32)  # MuJoCo's wxyz as rerun's xyzw
+        fields = [pa.field(TIMELINE, pa.duration("ns"), metadata={"rerun:kind": "index", "rerun:index_name": TIMELINE})]
+        columns = [pa.array((times * 1e9).astype("timedelta64[ns]"), pa.duration("ns"))]  # as rr.TimeColumn converts
+        for k in np.flatnonzero(send):
+            for field, values in zip(self._fields[k], (pos32[:, k], quat32[:, k])):
+                flat = pa.array(np.ascontiguousarray(values).reshape(-1), pa.float32())
+                poses = pa.FixedSizeListArray.from_arrays(flat, type=field.type.value_type)
+                columns.append(pa.ListArray.from_arrays(offsets, poses, type=field.type))
+                fields.append(field)
+        self.rec.send_record_batch(pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields)))
+
+    def _flush_events(self) -> None:
+        """The buffered status changes: one column of texts for ``tree/log``, one of node colours for ``tree/graph``."""
+        if not self._events:
+            return
+        events, self._events = self._events, []
+        times = _nanos([e[0] for e in events])
+        self.rec.send_columns("tree/log", indexes=[rr.TimeColumn(TIMELINE, duration=times)],
+                              columns=rr.TextLog.columns(text=[e[1] for e in events], level=[e[2] for e in events]))
+        coloured = [e for e in events if e[3] is not None]
+        if coloured:
+            colours = [c for e in coloured for c in e[3]]  # type: ignore[union-attr]
+            self.rec.send_columns("tree/graph", indexes=[rr.TimeColumn(TIMELINE, duration=_nanos([e[0] for e in coloured]))],
+                                  columns=rr.GraphNodes.columns(colors=colours).partition([len(e[3]) for e in coloured]))  # type: ignore[arg-type]
 
     def log_tree(self, root: py_trees.behaviour.Behaviour, time: float = 0.0) -> None:
         self.rec.set_time(TIMELINE, duration=time)
@@ -193,14 +235,15 @@ class Recorder:
         return [STATUS_COLOURS[self._status.get(n, "INVALID")] for n in self._node_ids]
 
     def log_event(self, time: float, node: str, message: str) -> None:
-        self.rec.set_time(TIMELINE, duration=time)
+        """A status change: a line of ``tree/log`` and the graph's colours at ``time``, sent at the next flush."""
         status = message.split(":")[0].strip()
         level = "ERROR" if status == "FAILURE" else "INFO"
-        self.rec.log("tree/log", rr.TextLog(f"{node}: {message}", level=level))
+        colours = None
         if node in self._status and status in STATUS_COLOURS:
             self._status[node] = status
             # only the colours change: the node ids and labels logged with the tree stay (rerun's partial update)
-            self.rec.log("tree/graph", rr.GraphNodes.from_fields(colors=self._colours()))
+            colours = self._colours()
+        self._events.append((time, f"{node}: {message}", level, colours))
 
     def log_plan(self, plan: Plan, site_positions: Callable[[BehStep], list[np.ndarray]], time: float) -> None:
         """Each step's path as a line through the hand's positions, and the candidates tried."""
@@ -244,6 +287,11 @@ def _listening(port: int) -> bool:
 def _plan_path(node: str) -> str:
     """``plan/<node id>`` with each part of the node's id escaped for rerun (ids hold spaces, commas)."""
     return "plan/" + "/".join(rr.escape_entity_path_part(p) for p in node.split("/"))
+
+
+def _nanos(times: list[float]) -> np.ndarray:
+    """Simulated times as rerun's set_time has them (rounded to the nanosecond), for a column of events."""
+    return np.array([round(1e9 * t) for t in times], dtype="timedelta64[ns]")
 
 
 def _xyzw(wxyz: np.ndarray) -> list[float]:
