@@ -1,7 +1,7 @@
 """Print the planning, checking, IK and start-up figures, each beside its baseline measured in the same run.
 
     python tools/bench.py [--pairs 100] [--sets 0 100] [--ik 1000] [--agreement 100000] [--near 10000]
-                          [--startup 5] [--log-dir out/ompl] [--seeds 0 1 2]
+                          [--startup 5] [--log-dir out/ompl] [--seeds 0 1 2] [--monitor-off]
 
 - Validity checks: the batched checker against MuJoCo's own check (mj_kinematics + mj_collision), single states,
   and the edges the motion validator saw while planning, replayed at their median batch size.
@@ -12,7 +12,12 @@
 - Start-up: whole processes of `arms-bt verify tasks/pick_place.task` and `arms-bt check`, beside the bare
   interpreter and the import of the dependencies alone.
 - An OMPL benchmark log per query set (tools/ompl_log.py) for ompl_benchmark_statistics.py.
-- pick_place execution (one process per run) when --seeds is given.
+- pick_place execution (one process per run) when --seeds is given, recording off and on (and, with --monitor-off,
+  a third run with the monitor off), each beside two baselines measured in its own process right after it: idle
+  bare mj_step of the scene, and the run's own commands replayed through bare mj_step from the state that execution
+  began in (tools/replay.py: the same motion and contacts, none of the executive's work). A real-time factor is the
+  time simulated during execution over execute's wall time (the report's simulated_time also counts the 0.4 s that
+  the scene settles before verification).
 Single-threaded; wall-clock times on this machine, CPU (thread) time beside where other load would blur them.
 """
 
@@ -275,66 +280,93 @@ _BARE_AFTER = (  # in the run's own process, right after it: bare mj_step of the
 )
 
 
-def _run_once(seed: int, rrd: Path | None) -> tuple[dict, float, int, float]:
+_REPLAY_AFTER = (  # the run's commands replayed through bare mj_step (tools/replay.py), in the run's process
+    "r = replay.replay(); print('REPLAY', *r); "
+)
+
+
+def _run_once(seed: int, rrd: Path | None, monitor: bool = True) -> tuple[dict, float, int, float, tuple[float, ...]]:
     """One `arms-bt run` in a fresh process: (report, whole wall time [s], peak RSS [KiB], bare stepping's real-time
-    factor measured in the same process right after the run)."""
+    factor measured in the same process right after the run, and the replay's (real-time factor, simulated seconds,
+    largest difference of its final state from the run's))."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "r.json"
         args = ["run", str(ROOT / "tasks" / "pick_place.task"), "--seed", str(seed), "--noise", "0.003", "--report", str(out)]
         if rrd is not None:
             args += ["--rerun", str(rrd)]
+        if not monitor:
+            args += ["--monitor", "off"]
         cmd = [sys.executable, "-c",
-               "import resource,sys; from arms_bt.cli import main; rc=main(sys.argv[1:]); "
-               "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); " + _BARE_AFTER + "sys.exit(rc)", *args]
+               "import resource,sys; sys.path.insert(0, 'tools'); import replay; replay.install(); "
+               "from arms_bt.cli import main; rc=main(sys.argv[1:]); "
+               "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); " + _REPLAY_AFTER + _BARE_AFTER
+               + "sys.exit(rc)", *args]
         t0 = time.perf_counter()
         p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
         wall = time.perf_counter() - t0
         rss = next((int(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("MAXRSS")), 0)
         bare = next((float(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("BARE")), float("nan"))
-        return json.loads(out.read_text()), wall, rss, bare
+        replayed = next((tuple(float(x) for x in line.split()[1:]) for line in p.stdout.splitlines() if line.startswith("REPLAY")),
+                        (float("nan"),) * 3)
+        return json.loads(out.read_text()), wall, rss, bare, replayed
 
 
-def bench_pick_place(seeds: list[int]) -> None:
+MODES = {  # label: (recording, monitor)
+    "rec off": (False, True), "rec on": (True, True), "monitor off": (False, False),
+}
+
+
+def bench_pick_place(seeds: list[int], monitor_off: bool = False) -> None:
     if not seeds:
         return
-    print("pick_place (arms-bt run --noise 0.003), one process per run, recording off then on:")
-    walls: dict[bool, list[float]] = {False: [], True: []}
-    executes: dict[bool, list[float]] = {False: [], True: []}
-    processes: dict[bool, list[float]] = {False: [], True: []}
+    modes = [m for m in MODES if monitor_off or m != "monitor off"]
+    print(f"pick_place (arms-bt run --noise 0.003), one process per run: {', '.join(modes)} (the monitor on unless said);")
+    print("  baselines in each run's own process, right after it: idle bare mj_step of the scene, and the run's own commands")
+    print("  replayed through bare mj_step from the state execution began in (same motion and contacts; tools/replay.py)")
+    walls: dict[str, list[float]] = {m: [] for m in modes}
+    executes: dict[str, list[float]] = {m: [] for m in modes}
+    processes: dict[str, list[float]] = {m: [] for m in modes}
     sizes = []
     simulated = []
-    own: dict[bool, list[float]] = {False: [], True: []}  # each run's ratio to bare stepping in its own process
+    own: dict[str, list[float]] = {m: [] for m in modes}  # each run's ratio to idle bare stepping in its own process
+    vs_replay: dict[str, list[float]] = {m: [] for m in modes}  # each run's ratio to the replay of its own commands
     for seed in seeds:
         with tempfile.TemporaryDirectory() as tmp:
             rrd = Path(tmp) / "run.rrd"
-            for recording in (False, True):
-                r, wall, rss, bare_here = _run_once(seed, rrd if recording else None)
+            for mode in modes:
+                recording, monitor = MODES[mode]
+                r, wall, rss, bare_here, (replay_rtf, executed, replay_diff) = _run_once(seed, rrd if recording else None, monitor)
                 t = r["timings"]
-                walls[recording].append(t["verify"] + t.get("execute", 0.0))
-                executes[recording].append(t.get("execute", 0.0))
-                processes[recording].append(wall)
-                rtf = r["simulated_time"] / t["execute"] if t.get("execute") else float("nan")
-                own[recording].append(rtf / bare_here)
-                if not recording:
-                    simulated.append(r["simulated_time"])
-                tag = "rec on " if recording else "rec off"
-                print(f"  seed {seed:2d} {tag}: {r['status']:8s} verify {t['verify']:.2f} s  execute {t.get('execute', 0):.2f} s "
-                      f"for {r['simulated_time']:.1f} s simulated (real-time factor {rtf:5.1f})  "
-                      f"process {wall:.1f} s  peak memory {rss / 1024:.0f} MiB  bare stepping there {bare_here:5.1f}x: ratio {rtf / bare_here:.2f}")
+                walls[mode].append(t["verify"] + t.get("execute", 0.0))
+                executes[mode].append(t.get("execute", 0.0))
+                processes[mode].append(wall)
+                # the time simulated during execution (the report's simulated_time also counts the settling before verification)
+                rtf = executed / t["execute"] if t.get("execute") else float("nan")
+                own[mode].append(rtf / bare_here)
+                vs_replay[mode].append(rtf / replay_rtf)
+                if mode == "rec off":
+                    simulated.append(executed)
+                print(f"  seed {seed:2d} {mode:11s}: {r['status']:8s} verify {t['verify']:.2f} s  execute {t.get('execute', 0):.3f} s "
+                      f"for {executed:.2f} s simulated (real-time factor {rtf:5.1f})  process {wall:.1f} s  "
+                      f"peak memory {rss / 1024:.0f} MiB  idle bare stepping there {bare_here:5.1f}x: ratio {rtf / bare_here:.2f};  "
+                      f"replay of its commands {replay_rtf:5.1f}x: ratio {rtf / replay_rtf:.2f} (replay's final state off by {replay_diff:.1e})")
                 if recording:
                     sizes.append(rrd.stat().st_size / max(r["simulated_time"], 1e-9))
     phases = (("whole process", processes), ("verify+execute (includes importing rerun-sdk)", walls), ("execute", executes))
     for label, values in phases:
-        off, on = np.median(values[False]), np.median(values[True])
-        print(f"  {label} median: off {off:.2f} s, on {on:.2f} s, ratio on/off {on / off:.2f}")
+        off, on = np.median(values["rec off"]), np.median(values["rec on"])
+        print(f"  {label} median: rec off {off:.3f} s, rec on {on:.3f} s, ratio on/off {on / off:.2f}"
+              + (f"; monitor off {np.median(values['monitor off']):.3f} s" if "monitor off" in values else ""))
     print(f"  .rrd size {np.median(sizes) / 1024:.0f} KiB per simulated second")
     bare = _bare_stepping()
-    rtf_off = np.median([s_ / e for s_, e in zip(simulated, executes[False]) if e > 0])
-    rtf_on = np.median([s_ / e for s_, e in zip(simulated, executes[True]) if e > 0])
-    print(f"  real-time factor of execution, median: off {rtf_off:.1f}x, on {rtf_on:.1f}x; bare mj_step of the same scene {bare:.1f}x;"
-          f" ratios {rtf_off / bare:.2f} and {rtf_on / bare:.2f} (targets 0.7 and 0.5)")
-    print(f"  median of each run's ratio to bare stepping in its own process (steadier under load): off {np.median(own[False]):.2f},"
-          f" on {np.median(own[True]):.2f}")
+    rtf = {m: np.median([s_ / e for s_, e in zip(simulated, executes[m]) if e > 0]) for m in modes}
+    print("  real-time factor of execution, median: " + ", ".join(f"{m} {rtf[m]:.1f}x" for m in modes)
+          + f"; idle bare mj_step of the same scene in this process {bare:.1f}x;")
+    print("    ratios " + ", ".join(f"{m} {rtf[m] / bare:.2f}" for m in modes) + " (targets: rec off 0.7, rec on 0.5)")
+    print("  median of each run's ratio to idle bare stepping in its own process (steadier under load): "
+          + ", ".join(f"{m} {np.median(own[m]):.2f}" for m in modes))
+    print("  median of each run's ratio to the replay of its own commands through bare mj_step (the executive's own overhead): "
+          + ", ".join(f"{m} {np.median(vs_replay[m]):.2f}" for m in modes))
     _mj_step_share(seeds[0])
 
 
@@ -402,6 +434,7 @@ def main() -> None:
     ap.add_argument("--log-dir", type=Path, default=ROOT / "out" / "ompl", help="where the OMPL benchmark logs go")
     ap.add_argument("--no-log", action="store_true", help="write no OMPL benchmark log")
     ap.add_argument("--seeds", type=int, nargs="*", default=[], help="pick_place execution runs")
+    ap.add_argument("--monitor-off", action="store_true", help="pick_place runs also with the monitor off")
     args = ap.parse_args()
     seed_planning(0)
     scene = SceneModel(ROOT / "models" / "scenes" / "tabletop.xml")
@@ -412,7 +445,7 @@ def main() -> None:
     if args.agreement:
         bench_agreement(scene, args.agreement, args.near)
     bench_startup(args.startup)
-    bench_pick_place(args.seeds)
+    bench_pick_place(args.seeds, args.monitor_off)
 
 
 if __name__ == "__main__":
