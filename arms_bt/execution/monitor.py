@@ -66,7 +66,7 @@ class Monitor:
         self._movable = np.array([obj.qpos_adr is not None for obj in scene.objects.values()] + [False])  # [-1]: none
         self._latching = np.array([int(w) for w in _LATCHING])
         self._warning_number = sim.data.warning.number  # a view of MuJoCo's warning counters (read in place)
-        self._latch_mask = np.zeros(len(self._warning_number), dtype=np.int64)
+        self._latch_mask = np.zeros(len(self._warning_number), dtype=self._warning_number.dtype)
         self._latch_mask[self._latching] = 1
         self._warnings = self._warning_counts()
         self._warning_sum = int(self._warnings.sum())
@@ -75,6 +75,7 @@ class Monitor:
         self.latched: Rejection | None = None
         self._mine = self._foreign = np.zeros(m.ngeom, dtype=bool)
         self._bad: NDArray[np.bool_] | None = None  # [a, b]: a contact between geoms a and b breaks the phase's watch
+        self._clear: bytes | None = None
         self._q: slice | NDArray[np.int64] = np.zeros(0, dtype=int)
 
     def _warning_counts(self) -> NDArray[np.int64]:
@@ -102,10 +103,11 @@ class Monitor:
         # one table over geom pairs: a contact is bad when one side is the arm's own and the other foreign
         bad = np.outer(self._mine, self._foreign)
         self._bad = (bad | bad.T) if bad.any() else None
+        self._clear = None  # the contact pairs last found clear in this phase (the same pairs are clear again)
 
     def check(self, q_cmd: NDArray[np.float64] | None = None) -> Rejection | None:
         """The first violation now of the current phase's expectations, or None."""
-        if self.latched is None and int(self._warning_number @ self._latch_mask) != self._warning_sum:
+        if self.latched is None and int(self._warning_number.dot(self._latch_mask)) != self._warning_sum:
             counts = self._warning_counts()  # the counters only grow: a changed sum is a new latching warning
             which = [w.name for w, a, b in zip(_LATCHING, counts, self._warnings) if a != b]
             if which:
@@ -122,12 +124,15 @@ class Monitor:
         d = self.sim.data
         if self._bad is not None and d.ncon:
             pairs = d.contact.geom[: d.ncon]
-            bad = self._bad[pairs[:, 0], pairs[:, 1]]
-            if bad.any():
-                k = int(np.argmax(bad))
-                a, b = int(pairs[k, 0]), int(pairs[k, 1])
-                ours, other = (a, b) if self._mine[a] else (b, a)
-                return Rejection(Reason.UNPLANNED_CONTACT, f"{self._name(ours)} with {self._name(other)}")
+            key = pairs.tobytes()
+            if key != self._clear:
+                bad = self._bad[pairs[:, 0], pairs[:, 1]]
+                if bad.any():
+                    k = int(np.argmax(bad))
+                    a, b = int(pairs[k, 0]), int(pairs[k, 1])
+                    ours, other = (a, b) if self._mine[a] else (b, a)
+                    return Rejection(Reason.UNPLANNED_CONTACT, f"{self._name(ours)} with {self._name(other)}")
+                self._clear = key
         if q_cmd is not None:
             err = np.abs(d.qpos[self._q] - q_cmd)
             if err.max() > TRACKING_BOUND:

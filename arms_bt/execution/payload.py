@@ -34,6 +34,9 @@ class PayloadCompensation:
         self._root = {name: int(m.body_rootid[o.body_id]) for name, o in scene.objects.items() if o.qpos_adr is not None}
         self._gravity = m.opt.gravity.copy()
         self._jac = np.zeros((3, m.nv))
+        self._dofs = {arm: _as_slice(info.dof_adr) for arm, info in scene.arms.items()}  # a slice reads without a copy
+        self._hand = {arm: int(m.site_bodyid[info.site_id]) for arm, info in scene.arms.items()}
+        self._weight = {name: -m.body_subtreemass[root] * self._gravity for name, root in self._root.items()}
         self.held: dict[str, str] = {}  # arm -> the object it compensates for now
         self._cleared: set[str] = set()  # arms whose applied forces this controller has set to zero since they last held
 
@@ -42,8 +45,8 @@ class PayloadCompensation:
         held = dict(sim.held())  # arm -> object (the first it holds)
         if not held and not self.held and len(self._cleared) == len(self.scene.arms):
             return  # no hand holds anything, and every arm's forces are zero already
-        for arm, info in self.scene.arms.items():
-            dofs = info.dof_adr
+        for arm in self.scene.arms:
+            dofs = self._dofs[arm]
             name = held.get(arm)
             if name is None:
                 if self.held.pop(arm, None) is not None or arm not in self._cleared:
@@ -51,10 +54,14 @@ class PayloadCompensation:
                     self._cleared.add(arm)
                 continue
             self._cleared.discard(arm)
-            root = self._root[name]
             # the hand's Jacobian at the object's centre of mass: the object is carried by the hand, not jointed to it
-            hand = int(model.site_bodyid[info.site_id])
-            mujoco.mj_jac(model, data, self._jac, None, data.subtree_com[root], hand)
-            weight = -model.body_subtreemass[root] * self._gravity  # the force that holds it up [N]
-            data.qfrc_applied[dofs] = self._jac[:, dofs].T @ weight
+            mujoco.mj_jac(model, data, self._jac, None, data.subtree_com[self._root[name]], self._hand[arm])
+            # the weight [N] held up (the Jacobian's columns copied out as before, so that the product rounds the same)
+            data.qfrc_applied[dofs] = self._jac[:, self.scene.arms[arm].dof_adr].T @ self._weight[name]
             self.held[arm] = name
+
+
+def _as_slice(adr: np.ndarray) -> slice | np.ndarray:
+    """Consecutive addresses as a slice (NumPy reads and writes a slice in place, an index array by copying)."""
+    a = np.asarray(adr)
+    return slice(int(a[0]), int(a[-1]) + 1) if len(a) and bool((np.diff(a) == 1).all()) else a

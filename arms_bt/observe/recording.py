@@ -15,10 +15,11 @@ column), which rerun splits into one chunk per body; the tree's status changes
 (``tree/log`` and the graph's colours) are buffered the same way and sent in
 columns (``rr.send_columns``) at the flush, so recording costs little wall time. The file is written in place from the start (the stream is opened
 before the scene loads, :meth:`Recorder.attach` adds the scene) and flushed
-to disk every ``FLUSH_PERIOD`` of simulated time, so that even a killed
+to disk every ``FLUSH_PERIOD`` of simulated time (started then, not waited for: rerun's own
+writer thread finishes it while the simulation goes on; a viewer is waited for), so that even a killed
 process leaves a file that ``rerun rrd print`` reads up to about that long
 before the kill; ``close()`` flushes and writes the footer, so an interrupted
-run leaves a file that ``rerun rrd verify`` accepts. Every flush has a
+run leaves a file that ``rerun rrd verify`` accepts. Every wait for a viewer has a
 deadline: a viewer (``--spawn``) that failed to start or went away is
 reported once and the run goes on without waiting for it.
 """
@@ -170,7 +171,11 @@ class Recorder:
         self._quat.append(data.xquat[self._bodies].copy())
         if data.time + 1e-9 >= self._next_flush:
             self._next_flush = data.time + FLUSH_PERIOD
-            self.sync()
+            if self._spawned:
+                self.sync()  # a viewer: wait for it (with a deadline), to notice one that went away
+            else:
+                self.flush()
+                self.rec.flush(timeout_sec=0.0)  # a file: the flush to disk starts now, rerun's writer finishes it
 
     def flush(self) -> None:
         """Send what was buffered since the last flush: the moving bodies' poses and the tree's status changes."""
