@@ -18,6 +18,8 @@ motion, ``estimate`` once more).
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -59,11 +61,14 @@ class Estimator:
             return T
         out = T.copy()
         looks = RESTING_LOOKS if resting else 1
-        out[:3, 3] += self.rng.normal(0.0, self.noise, (looks, 3)).mean(axis=0)
-        rotvec = self.rng.normal(0.0, ORIENTATION_NOISE_PER_METRE * self.noise, (looks, 3)).mean(axis=0)
+        # the mean of one look is that look (indexing it gives the same numbers, without a reduction)
+        shift = self.rng.normal(0.0, self.noise, (looks, 3))
+        out[:3, 3] += shift.mean(axis=0) if resting else shift[0]
+        rotvec = self.rng.normal(0.0, ORIENTATION_NOISE_PER_METRE * self.noise, (looks, 3))
+        rotvec = rotvec.mean(axis=0) if resting else rotvec[0]
         if resting:
             rotvec[:2] = 0.0
-        angle = float(np.linalg.norm(rotvec))
+        angle = math.sqrt(float(rotvec.dot(rotvec)))  # as np.linalg.norm computes it
         if angle > 0:
             q = np.empty(4)
             mujoco.mju_axisAngle2Quat(q, rotvec / angle, angle)
@@ -123,6 +128,7 @@ class _InHand:
         self.n = 0
         self.position = np.zeros(3)
         self.quat = np.zeros(4)
+        self._mean: np.ndarray | None = None  # mean() since the last add
 
     def add(self, T: np.ndarray) -> None:
         q = quat(T)
@@ -132,9 +138,12 @@ class _InHand:
         gain = max(1.0 / self.n, IN_HAND_GAIN)  # the plain mean until it weighs samples less than the gain
         self.position += gain * (T[:3, 3] - self.position)
         self.quat += gain * (q - self.quat)
+        self._mean = None
 
     def mean(self) -> np.ndarray:
-        return from_quat(self.position, self.quat / np.linalg.norm(self.quat))
+        if self._mean is None:
+            self._mean = from_quat(self.position, self.quat / np.linalg.norm(self.quat))
+        return self._mean.copy()
 
     def jumped(self, T: np.ndarray, noise: float) -> bool:
         """Whether a sample lies too far from the mean to be noise (the object moved in the hand)."""

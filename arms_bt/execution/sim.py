@@ -15,6 +15,8 @@ from arms_bt.execution.payload import PayloadCompensation
 from arms_bt.scene.model import GRIP_OPEN, SceneModel
 from arms_bt.world.pose import Mat4, rot_z
 
+_I4 = np.eye(4)
+_I4.setflags(write=False)
 SETTLE_TIME = 0.4  # [s] the seeded scene settles this long before anything is estimated
 
 
@@ -105,14 +107,14 @@ class Simulation:
 
     def object_pose(self, name: str) -> Mat4:
         b = self.scene.objects[name].body_id
-        T = np.eye(4)
+        T = _I4.copy()
         T[:3, :3] = self.data.xmat[b].reshape(3, 3)
         T[:3, 3] = self.data.xpos[b]
         return T
 
     def site_pose(self, arm: str) -> Mat4:
         s = self.scene.arms[arm].site_id
-        T = np.eye(4)
+        T = _I4.copy()
         T[:3, :3] = self.data.site_xmat[s].reshape(3, 3)
         T[:3, 3] = self.data.site_xpos[s]
         return T

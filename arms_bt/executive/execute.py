@@ -301,10 +301,13 @@ def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_tick
     if executor.perturber is not None:
         executor.perturber.started()
     last: dict[str, Status] = {}
+    ids: dict[py_trees.behaviour.Behaviour, str] = {}  # each node's path, computed once (it is read after every tick)
 
     def record(t: py_trees.trees.BehaviourTree) -> None:
         for node in t.root.iterate():
-            node_id = node_path(node)
+            node_id = ids.get(node)
+            if node_id is None:
+                node_id = ids[node] = node_path(node)
             if last.get(node_id) != node.status:
                 last[node_id] = node.status
                 if node.status != Status.INVALID:

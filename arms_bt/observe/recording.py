@@ -51,6 +51,7 @@ OUTCOME_COLOURS = {
     Reason.IN_COLLISION: (240, 160, 30), Reason.NO_PATH: (170, 80, 220), Reason.BUDGET: (120, 120, 120),
 }
 STATUS_COLOURS = {"SUCCESS": (40, 200, 80), "FAILURE": (230, 60, 60), "RUNNING": (240, 200, 40), "INVALID": (160, 160, 160)}
+_PACKED = {s: (r << 24) | (g << 16) | (b << 8) | 0xFF for s, (r, g, b) in STATUS_COLOURS.items()}  # rerun's RGBA as uint32
 GEOM_COLOUR = (190, 190, 205)
 FLUSH_PERIOD = 1.0  # [s] of simulated time between flushes to disk (or to the viewer)
 STILL = 1e-5  # [m, and quaternion components] a body within this of its last sent pose is not sent again
@@ -95,7 +96,7 @@ class Recorder:
         self._next_flush = FLUSH_PERIOD
         self._node_ids: list[str] = []
         self._status: dict[str, str] = {}
-        self._events: list[tuple[float, str, str, list[tuple[int, int, int]] | None]] = []  # (time, text, level, colours)
+        self._events: list[tuple[float, str, str, list[int] | None]] = []  # (time, text, level, packed colours)
         if scene is not None:
             self.attach(scene)
 
@@ -196,15 +197,17 @@ class Recorder:
         self._sent_quat[send] = np.where(still[:, None], q0, quat[-1])[send]
         self._has_sent |= send
         n = len(times)
+        moving = np.flatnonzero(send)
         offsets = pa.array(np.arange(n + 1, dtype=np.int32))  # one pose per row (a list of one component)
-        pos32 = pos.astype(np.float32)
-        quat32 = quat[:, :, [1, 2, 3, 0]].astype(np.float32)  # MuJoCo's wxyz as rerun's xyzw
+        # one flat float32 array per component for every moving body (body-major); each body's column slices it
+        flat = (pa.array(np.ascontiguousarray(pos[:, moving].transpose(1, 0, 2), dtype=np.float32).reshape(-1)),
+                pa.array(np.ascontiguousarray(quat[:, moving][:, :, [1, 2, 3, 0]].transpose(1, 0, 2),  # wxyz -> xyzw
+                                              dtype=np.float32).reshape(-1)))
         fields = [pa.field(TIMELINE, pa.duration("ns"), metadata={"rerun:kind": "index", "rerun:index_name": TIMELINE})]
         columns = [pa.array((times * 1e9).astype("timedelta64[ns]"), pa.duration("ns"))]  # as rr.TimeColumn converts
-        for k in np.flatnonzero(send):
-            for field, values in zip(self._fields[k], (pos32[:, k], quat32[:, k])):
-                flat = pa.array(np.ascontiguousarray(values).reshape(-1), pa.float32())
-                poses = pa.FixedSizeListArray.from_arrays(flat, type=field.type.value_type)
+        for j, k in enumerate(moving):
+            for field, values, width in zip(self._fields[k], flat, (3, 4)):
+                poses = pa.FixedSizeListArray.from_arrays(values.slice(width * n * j, width * n), type=field.type.value_type)
                 columns.append(pa.ListArray.from_arrays(offsets, poses, type=field.type))
                 fields.append(field)
         self.rec.send_record_batch(pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields)))
@@ -219,7 +222,7 @@ class Recorder:
                               columns=rr.TextLog.columns(text=[e[1] for e in events], level=[e[2] for e in events]))
         coloured = [e for e in events if e[3] is not None]
         if coloured:
-            colours = [c for e in coloured for c in e[3]]  # type: ignore[union-attr]
+            colours = np.array([c for e in coloured for c in e[3]], dtype=np.uint32)  # type: ignore[union-attr]
             self.rec.send_columns("tree/graph", indexes=[rr.TimeColumn(TIMELINE, duration=_nanos([e[0] for e in coloured]))],
                                   columns=rr.GraphNodes.columns(colors=colours).partition([len(e[3]) for e in coloured]))  # type: ignore[arg-type]
 
@@ -247,7 +250,7 @@ class Recorder:
         if node in self._status and status in STATUS_COLOURS:
             self._status[node] = status
             # only the colours change: the node ids and labels logged with the tree stay (rerun's partial update)
-            colours = self._colours()
+            colours = [_PACKED[self._status.get(n, "INVALID")] for n in self._node_ids]
         self._events.append((time, f"{node}: {message}", level, colours))
 
     def log_plan(self, plan: Plan, site_positions: Callable[[BehStep], list[np.ndarray]], time: float) -> None:

@@ -11,11 +11,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 Mat4 = NDArray[np.float64]
+_I4 = np.eye(4)
+_I4.setflags(write=False)
 
 
 def make(pos: NDArray[np.float64], rot: NDArray[np.float64]) -> Mat4:
     """T from a position (3,) [m] and a rotation matrix (3, 3) or (9,)."""
-    T = np.eye(4)
+    T = _I4.copy()
     T[:3, :3] = np.asarray(rot, dtype=float).reshape(3, 3)
     T[:3, 3] = pos
     return T
@@ -35,7 +37,7 @@ def quat(T: Mat4) -> NDArray[np.float64]:
 
 def inv(T: Mat4) -> Mat4:
     R = T[:3, :3]
-    out = np.eye(4)
+    out = _I4.copy()
     out[:3, :3] = R.T
     out[:3, 3] = -R.T @ T[:3, 3]
     return out
