@@ -24,15 +24,39 @@ def _entities(rrd: Path) -> str:
     return printed.stdout
 
 
+def _block_track(rrd: Path) -> list[tuple[int, list[float]]]:
+    """The block's recorded translations on the sim timeline: (time [ns], [x, y, z]), in time order."""
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(rrd)
+    track = []
+    for chunk in reader.stream(store=reader.recordings()[0]):
+        if chunk.entity_path != "/world/objects/block" or chunk.is_static:
+            continue
+        batch = chunk.to_record_batch()
+        column = next(i for i, f in enumerate(batch.schema) if (f.metadata or {}).get(b"rerun:component") == b"Transform3D:translation")
+        track += [(t, v[0]) for t, v in zip(batch.column("sim").cast("int64").to_pylist(), batch.column(column).to_pylist())
+                  if v is not None]
+    return sorted(track)
+
+
 def test_run_recording_holds_scene_plan_and_tree(tmp_path):
-    rrd = tmp_path / "run.rrd"
-    assert main(["run", str(TASK), "--rerun", str(rrd)]) == 0
+    rrd, report = tmp_path / "run.rrd", tmp_path / "run.json"
+    assert main(["run", str(TASK), "--rerun", str(rrd), "--report", str(report)]) == 0
     text = _entities(rrd)
     for entity in ("/world/robot/left/link3/upper_arm", "/world/robot/right/link7/palm", "/world/objects/block/block",
                    "/world/objects/tray/tray_floor", "/plan/pick_place/linked/power_grasp\\(block\\)/path",
                    "/plan/pick_place/linked/power_grasp\\(block\\)/candidates", "/tree/graph", "/tree/log"):
         assert entity in text, entity
     assert "GraphEdges:edges" in text and "LineStrips3D:strips" in text and "Capsules3D:radii" in text
+    # the block's motion is all there: sampled while it moves after each slice of physics once 20 ms have passed
+    # (slices are 10 to 50 ms of simulated time), ending where it rests
+    track = _block_track(rrd)
+    r = json.loads(report.read_text())
+    rest = r["final_check"][0]["position"]
+    assert max(abs(a - b) for a, b in zip(track[-1][1], rest)) < 0.002
+    moving = [(t1 - t0) for (t0, p0), (t1, p1) in zip(track, track[1:]) if max(abs(a - b) for a, b in zip(p0, p1)) > 1e-4]
+    assert len(moving) > 100 and max(moving) <= 50_000_001  # [ns]
 
 
 def test_interrupted_run_leaves_a_valid_recording(tmp_path, monkeypatch):

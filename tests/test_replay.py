@@ -1,0 +1,30 @@
+"""tools/replay.py, the benchmark's second baseline: a run's own commands replayed through bare mj_step reach its state."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_replaying_a_runs_commands_through_bare_mj_step_reaches_the_same_final_state(scene, monkeypatch):
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        import replay
+    finally:
+        sys.path.remove(str(ROOT / "tools"))
+    from arms_bt.execution.sim import SETTLE_TIME
+    from arms_bt.executive import execute
+    from arms_bt.session import Request, Session
+
+    monkeypatch.setattr(execute, "tick_to_end", execute.tick_to_end)  # install() patches it; undone after the test
+    replay.install()
+    session = Session(Request(ROOT / "tasks" / "pick_place.task", None, 0, 0.003), "run",
+                      scenes={ROOT / "models" / "scenes" / "tabletop.xml": scene})
+    session.run()
+    rtf, simulated, difference = replay.replay()
+    assert session.report.status == "success"
+    assert abs(simulated - (session.report.simulated_time - SETTLE_TIME)) < 1e-6  # every step of execution, no more
+    assert difference == 0.0  # the same motion, the same contacts: bit-identical
+    assert rtf > 0
