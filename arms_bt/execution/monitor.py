@@ -76,6 +76,8 @@ class Monitor:
         self._mine = self._foreign = np.zeros(m.ngeom, dtype=bool)
         self._bad: NDArray[np.bool_] | None = None  # [a, b]: a contact between geoms a and b breaks the phase's watch
         self._clear: bytes | None = None
+        self._tables: dict[tuple[str, Watch], tuple[slice | NDArray[np.int64], NDArray[np.bool_], NDArray[np.bool_],
+                                                    NDArray[np.bool_] | None]] = {}  # per (arm, Watch), built once
         self._q: slice | NDArray[np.int64] = np.zeros(0, dtype=int)
 
     def _warning_counts(self) -> NDArray[np.int64]:
@@ -84,26 +86,42 @@ class Monitor:
     def begin(self, arm: str, watch: Watch) -> None:
         """The phase that starts now: its masks of what is the arm's own and what it must not touch."""
         self.arm, self.watch = arm, watch
+        tables = self._tables.get((arm, watch))
+        if tables is None:
+            tables = self._tables[arm, watch] = self._phase_tables(arm, watch)
+        self._q, self._mine, self._foreign, self._bad = tables
+        self._clear = None  # the contact pairs last found clear in this phase (the same pairs are clear again)
+
+    def _phase_tables(self, arm: str, watch: Watch) -> tuple[slice | NDArray[np.int64], NDArray[np.bool_], NDArray[np.bool_],
+                                                             NDArray[np.bool_] | None]:
+        """For one (arm, Watch), a pure function of the scene: the arm's qpos addresses, its own and foreign geoms,
+        and the table over geom pairs of the contacts that break the watch (None: no contact is watched)."""
         me = self._arms.index(arm)
         info = self.sim.scene.arms[arm]
         qadr = np.asarray(info.qpos_adr)
         contiguous = len(qadr) and bool((np.diff(qadr) == 1).all())
-        self._q = slice(int(qadr[0]), int(qadr[-1]) + 1) if contiguous else qadr  # a slice reads qpos without a copy
+        q = slice(int(qadr[0]), int(qadr[-1]) + 1) if contiguous else qadr  # a slice reads qpos without a copy
         ngeom = len(self._arm_of)
-        kept = np.isin(self._object_of, [self._objects.index(o) for o in watch.keeps])
+        kept = self._of_objects(watch.keeps)
         if watch.contact_free:
-            self._mine = (self._arm_of == me) | kept  # the arm and what it holds
-            self._foreign = ~self._mine  # anything else
+            mine = (self._arm_of == me) | kept  # the arm and what it holds
+            foreign = ~mine  # anything else
         elif watch.touches is not None:
-            allowed = np.isin(self._object_of, [self._objects.index(o) for o in (*watch.keeps, *watch.touches)])
-            self._mine = self._arm_of == me
-            self._foreign = ((self._arm_of >= 0) & (self._arm_of != me)) | (self._movable[self._object_of] & ~allowed)
+            allowed = self._of_objects((*watch.keeps, *watch.touches))
+            mine = self._arm_of == me
+            foreign = ((self._arm_of >= 0) & (self._arm_of != me)) | (self._movable[self._object_of] & ~allowed)
         else:
-            self._mine = self._foreign = np.zeros(ngeom, dtype=bool)
+            mine = foreign = np.zeros(ngeom, dtype=bool)
         # one table over geom pairs: a contact is bad when one side is the arm's own and the other foreign
-        bad = np.outer(self._mine, self._foreign)
-        self._bad = (bad | bad.T) if bad.any() else None
-        self._clear = None  # the contact pairs last found clear in this phase (the same pairs are clear again)
+        bad = np.outer(mine, foreign)
+        return q, mine, foreign, ((bad | bad.T) if bad.any() else None)
+
+    def _of_objects(self, names: tuple[str, ...]) -> NDArray[np.bool_]:
+        """The geoms that belong to any of the objects ``names``."""
+        out = np.zeros(len(self._object_of), dtype=bool)
+        for name in names:
+            out |= self._object_of == self._objects.index(name)
+        return out
 
     def check(self, q_cmd: NDArray[np.float64] | None = None) -> Rejection | None:
         """The first violation now of the current phase's expectations, or None."""
