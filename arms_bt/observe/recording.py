@@ -124,6 +124,11 @@ class Recorder:
     def sync(self, deadline: float = FLUSH_DEADLINE) -> None:
         """Send the buffered poses and wait (at most ``deadline`` seconds) until the file or viewer has them."""
         self.flush()
+        self.ready(deadline)
+
+    def ready(self, deadline: float = FLUSH_DEADLINE) -> None:
+        """Wait (at most ``deadline`` seconds) until the file or viewer has what was logged so far (the scene, the
+        tree, the plan): called as execution starts. The buffered poses stay for the first flush."""
         try:
             self.rec.flush(timeout_sec=deadline if self.viewer_problem is None else 0.0)
         except RuntimeError:  # rerun: "Flush timed out"
