@@ -51,6 +51,7 @@ OUTCOME_COLOURS = {
     Reason.IN_COLLISION: (240, 160, 30), Reason.NO_PATH: (170, 80, 220), Reason.BUDGET: (120, 120, 120),
 }
 STATUS_COLOURS = {"SUCCESS": (40, 200, 80), "FAILURE": (230, 60, 60), "RUNNING": (240, 200, 40), "INVALID": (160, 160, 160)}
+_Event = tuple[float, str, str, "list[int] | None"]  # (time, text, level, packed colours of every node if they changed)
 _PACKED = {s: (r << 24) | (g << 16) | (b << 8) | 0xFF for s, (r, g, b) in STATUS_COLOURS.items()}  # rerun's RGBA as uint32
 GEOM_COLOUR = (190, 190, 205)
 FLUSH_PERIOD = 1.0  # [s] of simulated time between flushes to disk (or to the viewer)
@@ -96,7 +97,7 @@ class Recorder:
         self._next_flush = FLUSH_PERIOD
         self._node_ids: list[str] = []
         self._status: dict[str, str] = {}
-        self._events: list[tuple[float, str, str, list[int] | None]] = []  # (time, text, level, packed colours)
+        self._events: list[_Event] = []  # status changes since the last flush
         if scene is not None:
             self.attach(scene)
 
@@ -218,18 +219,29 @@ class Recorder:
         self.rec.send_record_batch(pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields)))
 
     def _flush_events(self) -> None:
-        """The buffered status changes: one column of texts for ``tree/log``, one of node colours for ``tree/graph``."""
+        """The buffered status changes: a column of texts for ``tree/log`` and one of node colours for ``tree/graph``,
+        in one record batch when every change recoloured the graph (else the colours in a second one)."""
         if not self._events:
             return
         events, self._events = self._events, []
-        times = _nanos([e[0] for e in events])
-        self.rec.send_columns("tree/log", indexes=[rr.TimeColumn(TIMELINE, duration=times)],
-                              columns=rr.TextLog.columns(text=[e[1] for e in events], level=[e[2] for e in events]))
+        index = _index_field()
+        rows = pa.array(np.arange(len(events) + 1, dtype=np.int32))
+        log = [pa.ListArray.from_arrays(rows, pa.array([e[1] for e in events], pa.utf8())),
+               pa.ListArray.from_arrays(rows, pa.array([e[2] for e in events], pa.utf8()))]
         coloured = [e for e in events if e[3] is not None]
+        graph = []
         if coloured:
-            colours = np.array([c for e in coloured for c in e[3]], dtype=np.uint32)  # type: ignore[union-attr]
-            self.rec.send_columns("tree/graph", indexes=[rr.TimeColumn(TIMELINE, duration=_nanos([e[0] for e in coloured]))],
-                                  columns=rr.GraphNodes.columns(colors=colours).partition([len(e[3]) for e in coloured]))  # type: ignore[arg-type]
+            nodes = pa.array(np.cumsum([0] + [len(e[3]) for e in coloured], dtype=np.int32))  # type: ignore[arg-type]
+            graph = [pa.ListArray.from_arrays(nodes, pa.array(np.array([c for e in coloured for c in e[3]],  # type: ignore[union-attr]
+                                                                       dtype=np.uint32)))]
+        if len(coloured) == len(events):
+            columns, fields = [_duration(events), *log, *graph], [index, *_LOG_FIELDS, *_GRAPH_FIELDS[: len(graph)]]
+            self.rec.send_record_batch(pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields)))
+            return
+        self.rec.send_record_batch(pa.RecordBatch.from_arrays([_duration(events), *log], schema=pa.schema([index, *_LOG_FIELDS])))
+        if graph:
+            self.rec.send_record_batch(pa.RecordBatch.from_arrays([_duration(coloured), *graph],
+                                                                  schema=pa.schema([index, *_GRAPH_FIELDS])))
 
     def log_tree(self, root: py_trees.behaviour.Behaviour, time: float = 0.0) -> None:
         self.rec.set_time(TIMELINE, duration=time)
@@ -302,9 +314,25 @@ def _plan_path(node: str) -> str:
     return "plan/" + "/".join(rr.escape_entity_path_part(p) for p in node.split("/"))
 
 
-def _nanos(times: list[float]) -> np.ndarray:
-    """Simulated times as rerun's set_time has them (rounded to the nanosecond), for a column of events."""
-    return np.array([round(1e9 * t) for t in times], dtype="timedelta64[ns]")
+def _duration(events: list[_Event]) -> pa.Array:
+    """The events' simulated times as rerun's set_time has them (rounded to the nanosecond)."""
+    return pa.array(np.array([round(1e9 * e[0]) for e in events], dtype="timedelta64[ns]"), pa.duration("ns"))
+
+
+def _index_field() -> pa.Field:
+    return pa.field(TIMELINE, pa.duration("ns"), metadata={"rerun:kind": "index", "rerun:index_name": TIMELINE})
+
+
+def _data_field(entity: str, column: rr.ComponentColumn) -> pa.Field:
+    """A record batch's field for ``entity``'s component as rerun's own column of it has it (name, type, descriptor)."""
+    d = column.component_descriptor()
+    return pa.field(f"/{entity}:{d.component}", column.as_arrow_array().type,
+                    metadata={"rerun:kind": "data", "rerun:entity_path": f"/{entity}", "rerun:archetype": d.archetype or "",
+                              "rerun:component": d.component, "rerun:component_type": d.component_type or ""})
+
+
+_LOG_FIELDS = [_data_field("tree/log", c) for c in rr.TextLog.columns(text=["-"], level=["INFO"])]
+_GRAPH_FIELDS = [_data_field("tree/graph", c) for c in rr.GraphNodes.columns(colors=np.zeros(1, dtype=np.uint32))]
 
 
 def _xyzw(wxyz: np.ndarray) -> list[float]:
