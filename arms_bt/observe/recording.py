@@ -211,10 +211,10 @@ class Recorder:
                                               dtype=np.float32).reshape(-1)))
         fields = [pa.field(TIMELINE, pa.duration("ns"), metadata={"rerun:kind": "index", "rerun:index_name": TIMELINE})]
         columns = [pa.array((times * 1e9).astype("timedelta64[ns]"), pa.duration("ns"))]  # as rr.TimeColumn converts
+        poses = [pa.FixedSizeListArray.from_arrays(values, type=f.type.value_type) for values, f in zip(flat, self._fields[0])]
         for j, k in enumerate(moving):
-            for field, values, width in zip(self._fields[k], flat, (3, 4)):
-                poses = pa.FixedSizeListArray.from_arrays(values.slice(width * n * j, width * n), type=field.type.value_type)
-                columns.append(pa.ListArray.from_arrays(offsets, poses, type=field.type))
+            for field, body_poses in zip(self._fields[k], poses):
+                columns.append(pa.ListArray.from_arrays(offsets, body_poses.slice(n * j, n), type=field.type))
                 fields.append(field)
         self.rec.send_record_batch(pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields)))
 
