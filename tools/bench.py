@@ -329,6 +329,7 @@ def bench_pick_place(seeds: list[int], monitor_off: bool = False) -> None:
     sizes = []
     simulated = []
     own: dict[str, list[float]] = {m: [] for m in modes}  # each run's ratio to idle bare stepping in its own process
+    own_report: dict[str, list[float]] = {m: [] for m in modes}  # the same with the report's simulated_time (as before)
     vs_replay: dict[str, list[float]] = {m: [] for m in modes}  # each run's ratio to the replay of its own commands
     for seed in seeds:
         with tempfile.TemporaryDirectory() as tmp:
@@ -343,6 +344,7 @@ def bench_pick_place(seeds: list[int], monitor_off: bool = False) -> None:
                 # the time simulated during execution (the report's simulated_time also counts the settling before verification)
                 rtf = executed / t["execute"] if t.get("execute") else float("nan")
                 own[mode].append(rtf / bare_here)
+                own_report[mode].append(r["simulated_time"] / t["execute"] / bare_here if t.get("execute") else float("nan"))
                 vs_replay[mode].append(rtf / replay_rtf)
                 if mode == "rec off":
                     simulated.append(executed)
@@ -365,6 +367,8 @@ def bench_pick_place(seeds: list[int], monitor_off: bool = False) -> None:
     print("    ratios " + ", ".join(f"{m} {rtf[m] / bare:.2f}" for m in modes) + " (targets: rec off 0.7, rec on 0.5)")
     print("  median of each run's ratio to idle bare stepping in its own process (steadier under load): "
           + ", ".join(f"{m} {np.median(own[m]):.2f}" for m in modes))
+    print("    the same with the report's simulated_time (it also counts the 0.4 s of settling before verification, as earlier"
+          " figures did): " + ", ".join(f"{m} {np.median(own_report[m]):.2f}" for m in modes))
     print("  median of each run's ratio to the replay of its own commands through bare mj_step (the executive's own overhead): "
           + ", ".join(f"{m} {np.median(vs_replay[m]):.2f}" for m in modes))
     _mj_step_share(seeds[0])
