@@ -23,8 +23,8 @@ def test_replaying_a_runs_commands_through_bare_mj_step_reaches_the_same_final_s
     session = Session(Request(ROOT / "tasks" / "pick_place.task", None, 0, 0.003), "run",
                       scenes={ROOT / "models" / "scenes" / "tabletop.xml": scene})
     session.run()
-    rtf, simulated, difference = replay.replay()
+    replayed = replay.replay()
     assert session.report.status == "success"
-    assert abs(simulated - (session.report.simulated_time - SETTLE_TIME)) < 1e-6  # every step of execution, no more
-    assert difference == 0.0  # the same motion, the same contacts: bit-identical
-    assert rtf > 0
+    assert abs(replayed.simulated - (session.report.simulated_time - SETTLE_TIME)) < 1e-6  # every step of execution
+    assert replayed.difference == 0.0  # the same motion, the same contacts: bit-identical
+    assert replayed.rtf > 0 and replayed.cpu_rtf > 0 and replayed.execution_cpu_rtf > 0

@@ -276,19 +276,21 @@ _BARE_AFTER = (  # in the run's own process, right after it: bare mj_step of the
     "import time, mujoco; from pathlib import Path; from arms_bt.execution.sim import Simulation; "
     "from arms_bt.scene.model import SceneModel; "
     "s = Simulation(SceneModel(Path('models/scenes/tabletop.xml')), 0); n = int(3.0 / s.model.opt.timestep); "
-    "t0 = time.perf_counter(); mujoco.mj_step(s.model, s.data, nstep=n); print('BARE', 3.0 / (time.perf_counter() - t0)); "
+    "t0, c0 = time.perf_counter(), time.process_time(); mujoco.mj_step(s.model, s.data, nstep=n); "
+    "print('BARE', 3.0 / (time.perf_counter() - t0), 3.0 / (time.process_time() - c0)); "
 )
 
 
 _REPLAY_AFTER = (  # the run's commands replayed through bare mj_step (tools/replay.py), in the run's process
-    "r = replay.replay(); print('REPLAY', *r); "
+    "r = replay.replay(); print('REPLAY', r.rtf, r.simulated, r.difference, r.cpu_rtf, r.execution_cpu_rtf); "
 )
 
 
-def _run_once(seed: int, rrd: Path | None, monitor: bool = True) -> tuple[dict, float, int, float, tuple[float, ...]]:
+def _run_once(seed: int, rrd: Path | None, monitor: bool = True) -> tuple[dict, float, int, tuple[float, ...], tuple[float, ...]]:
     """One `arms-bt run` in a fresh process: (report, whole wall time [s], peak RSS [KiB], bare stepping's real-time
-    factor measured in the same process right after the run, and the replay's (real-time factor, simulated seconds,
-    largest difference of its final state from the run's))."""
+    factor measured in the same process right after the run (per wall second, per CPU second), and the replay's
+    (real-time factor, simulated seconds, largest difference of its final state from the run's, its simulated seconds
+    per CPU second, the run's simulated seconds per CPU second of the process while the tree ran))."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "r.json"
         args = ["run", str(ROOT / "tasks" / "pick_place.task"), "--seed", str(seed), "--noise", "0.003", "--report", str(out)]
@@ -305,9 +307,10 @@ def _run_once(seed: int, rrd: Path | None, monitor: bool = True) -> tuple[dict, 
         p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
         wall = time.perf_counter() - t0
         rss = next((int(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("MAXRSS")), 0)
-        bare = next((float(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("BARE")), float("nan"))
+        bare = next((tuple(float(x) for x in line.split()[1:]) for line in p.stdout.splitlines() if line.startswith("BARE")),
+                    (float("nan"),) * 2)
         replayed = next((tuple(float(x) for x in line.split()[1:]) for line in p.stdout.splitlines() if line.startswith("REPLAY")),
-                        (float("nan"),) * 3)
+                        (float("nan"),) * 5)
         return json.loads(out.read_text()), wall, rss, bare, replayed
 
 
@@ -331,12 +334,17 @@ def bench_pick_place(seeds: list[int], monitor_off: bool = False) -> None:
     own: dict[str, list[float]] = {m: [] for m in modes}  # each run's ratio to idle bare stepping in its own process
     own_report: dict[str, list[float]] = {m: [] for m in modes}  # the same with the report's simulated_time (as before)
     vs_replay: dict[str, list[float]] = {m: [] for m in modes}  # each run's ratio to the replay of its own commands
+    cpu_bare: dict[str, list[float]] = {m: [] for m in modes}  # the same two per CPU second (steady under other load)
+    cpu_replay: dict[str, list[float]] = {m: [] for m in modes}
     for seed in seeds:
         with tempfile.TemporaryDirectory() as tmp:
             rrd = Path(tmp) / "run.rrd"
             for mode in modes:
                 recording, monitor = MODES[mode]
-                r, wall, rss, bare_here, (replay_rtf, executed, replay_diff) = _run_once(seed, rrd if recording else None, monitor)
+                r, wall, rss, (bare_here, bare_cpu), replayed = _run_once(seed, rrd if recording else None, monitor)
+                replay_rtf, executed, replay_diff, replay_cpu, execution_cpu = replayed
+                cpu_bare[mode].append(execution_cpu / bare_cpu)
+                cpu_replay[mode].append(execution_cpu / replay_cpu)
                 t = r["timings"]
                 walls[mode].append(t["verify"] + t.get("execute", 0.0))
                 executes[mode].append(t.get("execute", 0.0))
@@ -371,6 +379,9 @@ def bench_pick_place(seeds: list[int], monitor_off: bool = False) -> None:
           " figures did): " + ", ".join(f"{m} {np.median(own_report[m]):.2f}" for m in modes))
     print("  median of each run's ratio to the replay of its own commands through bare mj_step (the executive's own overhead): "
           + ", ".join(f"{m} {np.median(vs_replay[m]):.2f}" for m in modes))
+    print("  the same two per CPU second of the process (every thread: rerun's too; not blurred by other load):"
+          " to idle bare stepping " + ", ".join(f"{m} {np.median(cpu_bare[m]):.2f}" for m in modes)
+          + "; to the replay " + ", ".join(f"{m} {np.median(cpu_replay[m]):.2f}" for m in modes))
     _mj_step_share(seeds[0])
 
 

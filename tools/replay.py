@@ -34,6 +34,16 @@ class Trace:
     start: np.ndarray | None = None  # integration state as execution began
     end: np.ndarray | None = None  # ... and as it ended
     slices: list[tuple[int, np.ndarray, np.ndarray]] = field(default_factory=list)  # (steps, ctrl, qfrc_applied); 0: mj_forward
+    cpu: float = 0.0  # [s] CPU time of the process (every thread: rerun's too) while the tree ran
+
+
+@dataclass(frozen=True)
+class Replayed:
+    rtf: float  # real-time factor of the replay (simulated seconds per wall second)
+    simulated: float  # [s] simulated during execution (and the replay)
+    difference: float  # largest difference of the replay's final integration state from the run's
+    cpu_rtf: float  # the replay's simulated seconds per CPU second
+    execution_cpu_rtf: float  # the run's: simulated seconds per CPU second of the process while the tree ran
 
 
 TRACE = Trace()
@@ -65,26 +75,29 @@ def install() -> None:
             TRACE.slices.append((0, sim.data.ctrl.copy(), sim.data.qfrc_applied.copy()))
 
         sim.step, sim.forward = logged, logged_forward
+        cpu = time.process_time()
         try:
             return real(root, executor, *args, **kwargs)
         finally:
+            TRACE.cpu = time.process_time() - cpu
             del sim.step, sim.forward  # the class's methods again
             TRACE.end = _state(sim.model, sim.data)
 
     execute.tick_to_end = recorded
 
 
-def replay() -> tuple[float, float, float]:
-    """(real-time factor of the replay, simulated seconds, largest difference of its final state from the run's)."""
+def replay() -> Replayed:
+    """The recorded execution's commands stepped again through bare mj_step, timed (wall and CPU)."""
     m = TRACE.model
     if m is None or TRACE.start is None or TRACE.end is None:
-        return float("nan"), 0.0, float("nan")
+        nan = float("nan")
+        return Replayed(nan, 0.0, nan, nan, nan)
     d = mujoco.MjData(m)
     mujoco.mj_setState(m, d, TRACE.start, STATE)
     mujoco.mj_forward(m, d)
     t_sim = d.time
     step, forward, ctrl, qfrc = mujoco.mj_step, mujoco.mj_forward, d.ctrl, d.qfrc_applied
-    t0 = time.perf_counter()
+    t0, cpu = time.perf_counter(), time.process_time()
     for n, c, f in TRACE.slices:
         ctrl[:] = c
         qfrc[:] = f
@@ -92,6 +105,7 @@ def replay() -> tuple[float, float, float]:
             step(m, d, nstep=n)
         else:
             forward(m, d)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - cpu
     simulated = d.time - t_sim
-    return simulated / wall, simulated, float(np.max(np.abs(_state(m, d) - TRACE.end)))
+    return Replayed(simulated / wall, simulated, float(np.max(np.abs(_state(m, d) - TRACE.end))), simulated / max(cpu, 1e-9),
+                    simulated / max(TRACE.cpu, 1e-9))
