@@ -73,46 +73,76 @@ class Monitor:
             self._object_of[list(obj.geoms)] = i
         self._movable = np.array([obj.qpos_adr is not None for obj in scene.objects.values()] + [False])  # [-1]: none
         self._latching = np.array([int(w) for w in _LATCHING])
+        self._warning_number = sim.data.warning.number  # a view of MuJoCo's warning counters (read in place)
+        self._latch_mask = np.zeros(len(self._warning_number), dtype=self._warning_number.dtype)
+        self._latch_mask[self._latching] = 1
         self._warnings = self._warning_counts()
+        self._warning_sum = int(self._warnings.sum())
         self.arm: str | None = None
         self.watch = Watch()
         self.latched: Rejection | None = None
         self._mine = self._foreign = np.zeros(m.ngeom, dtype=bool)
-        self._qadr = np.zeros(0, dtype=int)
+        self._bad: NDArray[np.bool_] | None = None  # [a, b]: a contact between geoms a and b breaks the phase's watch
+        self._clear: bytes | None = None
+        self._tables: dict[tuple[str, Watch], tuple[slice | NDArray[np.int64], NDArray[np.bool_], NDArray[np.bool_],
+                                                    NDArray[np.bool_] | None]] = {}  # per (arm, Watch), built once
+        self._q: slice | NDArray[np.int64] = np.zeros(0, dtype=int)
 
     def _warning_counts(self) -> NDArray[np.int64]:
-        return np.asarray(self.sim.data.warning.number)[self._latching].copy()
+        return np.asarray(self._warning_number)[self._latching].copy()
 
     def begin(self, arm: str, watch: Watch) -> None:
         """The phase that starts now: its masks of what is the arm's own and what it must not touch."""
         self.arm, self.watch = arm, watch
+        tables = self._tables.get((arm, watch))
+        if tables is None:
+            tables = self._tables[arm, watch] = self._phase_tables(arm, watch)
+        self._q, self._mine, self._foreign, self._bad = tables
+        self._clear = None  # the contact pairs last found clear in this phase (the same pairs are clear again)
         self._slip_from = {}
         if watch.slip and self.estimator is not None:
             for obj in watch.keeps:
                 now = self.estimator.in_hand(arm, obj)
                 if now is not None:
                     self._slip_from[obj] = now[0]
+
+    def _phase_tables(self, arm: str, watch: Watch) -> tuple[slice | NDArray[np.int64], NDArray[np.bool_], NDArray[np.bool_],
+                                                             NDArray[np.bool_] | None]:
+        """For one (arm, Watch), a pure function of the scene: the arm's qpos addresses, its own and foreign geoms,
+        and the table over geom pairs of the contacts that break the watch (None: no contact is watched)."""
         me = self._arms.index(arm)
         info = self.sim.scene.arms[arm]
-        self._qadr = np.asarray(info.qpos_adr)
+        qadr = np.asarray(info.qpos_adr)
+        contiguous = len(qadr) and bool((np.diff(qadr) == 1).all())
+        q = slice(int(qadr[0]), int(qadr[-1]) + 1) if contiguous else qadr  # a slice reads qpos without a copy
         ngeom = len(self._arm_of)
-        kept = np.isin(self._object_of, [self._objects.index(o) for o in watch.keeps])
+        kept = self._of_objects(watch.keeps)
         if watch.contact_free:
-            self._mine = (self._arm_of == me) | kept  # the arm and what it holds
-            self._foreign = ~self._mine  # anything else
+            mine = (self._arm_of == me) | kept  # the arm and what it holds
+            foreign = ~mine  # anything else
         elif watch.touches is not None:
-            allowed = np.isin(self._object_of, [self._objects.index(o) for o in (*watch.keeps, *watch.touches)])
-            self._mine = self._arm_of == me
-            self._foreign = ((self._arm_of >= 0) & (self._arm_of != me)) | (self._movable[self._object_of] & ~allowed)
+            allowed = self._of_objects((*watch.keeps, *watch.touches))
+            mine = self._arm_of == me
+            foreign = ((self._arm_of >= 0) & (self._arm_of != me)) | (self._movable[self._object_of] & ~allowed)
         else:
-            self._mine = self._foreign = np.zeros(ngeom, dtype=bool)
+            mine = foreign = np.zeros(ngeom, dtype=bool)
+        # one table over geom pairs: a contact is bad when one side is the arm's own and the other foreign
+        bad = np.outer(mine, foreign)
+        return q, mine, foreign, ((bad | bad.T) if bad.any() else None)
+
+    def _of_objects(self, names: tuple[str, ...]) -> NDArray[np.bool_]:
+        """The geoms that belong to any of the objects ``names``."""
+        out = np.zeros(len(self._object_of), dtype=bool)
+        for name in names:
+            out |= self._object_of == self._objects.index(name)
+        return out
 
     def check(self, q_cmd: NDArray[np.float64] | None = None) -> Rejection | None:
         """The first violation now of the current phase's expectations, or None."""
-        if self.latched is None:
-            counts = self._warning_counts()
-            if (counts != self._warnings).any():
-                which = [w.name for w, a, b in zip(_LATCHING, counts, self._warnings) if a != b]
+        if self.latched is None and int(self._warning_number.dot(self._latch_mask)) != self._warning_sum:
+            counts = self._warning_counts()  # the counters only grow: a changed sum is a new latching warning
+            which = [w.name for w, a, b in zip(_LATCHING, counts, self._warnings) if a != b]
+            if which:
                 self.latched = Rejection(Reason.UNSTABLE, ", ".join(which))
         if self.latched is not None:
             return self.latched
@@ -129,17 +159,21 @@ class Monitor:
             if slipped is not None:
                 return slipped
         d = self.sim.data
-        pairs = d.contact.geom[: d.ncon]
-        a, b = pairs[:, 0], pairs[:, 1]
-        bad = (self._mine[a] & self._foreign[b]) | (self._mine[b] & self._foreign[a])
-        if bad.any():
-            k = int(np.argmax(bad))
-            ours, other = (int(a[k]), int(b[k])) if self._mine[a[k]] else (int(b[k]), int(a[k]))
-            return Rejection(Reason.UNPLANNED_CONTACT, f"{self._name(ours)} with {self._name(other)}")
+        if self._bad is not None and d.ncon:
+            pairs = d.contact.geom[: d.ncon]
+            key = pairs.tobytes()
+            if key != self._clear:
+                bad = self._bad[pairs[:, 0], pairs[:, 1]]
+                if bad.any():
+                    k = int(np.argmax(bad))
+                    a, b = int(pairs[k, 0]), int(pairs[k, 1])
+                    ours, other = (a, b) if self._mine[a] else (b, a)
+                    return Rejection(Reason.UNPLANNED_CONTACT, f"{self._name(ours)} with {self._name(other)}")
+                self._clear = key
         if q_cmd is not None:
-            err = np.abs(d.qpos[self._qadr] - q_cmd)
-            j = int(np.argmax(err))
-            if err[j] > TRACKING_BOUND:
+            err = np.abs(d.qpos[self._q] - q_cmd)
+            if err.max() > TRACKING_BOUND:
+                j = int(np.argmax(err))
                 return Rejection(Reason.TRACKING, f"joint {j + 1} {err[j]:.2f} rad behind")
         return None
 

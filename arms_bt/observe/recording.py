@@ -9,13 +9,17 @@ outcome), ``tree/graph`` (the compiled tree, nodes coloured by status) and
 (simulation seconds).
 
 Body poses are sampled into NumPy buffers while the simulation steps and sent
-in columns (``rr.send_columns``) at each flush, so recording costs little
-wall time. The file is written in place from the start (the stream is opened
+at each flush as one Arrow record batch (``rr.send_record_batch``: a column of
+translations and one of quaternions per moving body, one shared ``sim`` time
+column), which rerun splits into one chunk per body; the tree's status changes
+(``tree/log`` and the graph's colours) are buffered the same way and sent in
+columns (``rr.send_columns``) at the flush, so recording costs little wall time. The file is written in place from the start (the stream is opened
 before the scene loads, :meth:`Recorder.attach` adds the scene) and flushed
-to disk every ``FLUSH_PERIOD`` of simulated time, so that even a killed
+to disk every ``FLUSH_PERIOD`` of simulated time (started then, not waited for: rerun's own
+writer thread finishes it while the simulation goes on; a viewer is waited for), so that even a killed
 process leaves a file that ``rerun rrd print`` reads up to about that long
 before the kill; ``close()`` flushes and writes the footer, so an interrupted
-run leaves a file that ``rerun rrd verify`` accepts. Every flush has a
+run leaves a file that ``rerun rrd verify`` accepts. Every wait for a viewer has a
 deadline: a viewer (``--spawn``) that failed to start or went away is
 reported once and the run goes on without waiting for it.
 """
@@ -32,6 +36,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import py_trees
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -48,6 +53,8 @@ OUTCOME_COLOURS = {
     Reason.IN_COLLISION: (240, 160, 30), Reason.NO_PATH: (170, 80, 220), Reason.BUDGET: (120, 120, 120),
 }
 STATUS_COLOURS = {"SUCCESS": (40, 200, 80), "FAILURE": (230, 60, 60), "RUNNING": (240, 200, 40), "INVALID": (160, 160, 160)}
+_Event = tuple[float, str, str, "list[int] | None"]  # (time, text, level, packed colours of every node if they changed)
+_PACKED = {s: (r << 24) | (g << 16) | (b << 8) | 0xFF for s, (r, g, b) in STATUS_COLOURS.items()}  # rerun's RGBA as uint32
 GEOM_COLOUR = (190, 190, 205)
 FLUSH_PERIOD = 1.0  # [s] of simulated time between flushes to disk (or to the viewer)
 STILL = 1e-5  # [m, and quaternion components] a body within this of its last sent pose is not sent again
@@ -55,6 +62,8 @@ FLUSH_DEADLINE = 2.0  # [s] of wall time one flush may wait
 FULL = 64 << 10  # [bytes] a device with less than this free when the file writer stops is said to be full
 RESERVE = 512 << 10  # [bytes] the file is closed when its device has less than this free (the check before work asks 1 MiB)
 VIEWER_PORT = 9876  # rerun's default, where rr.spawn() starts the viewer
+_TRANSFORM_COLUMNS = (("Transform3D:translation", "rerun.components.Translation3D", 3),
+                      ("Transform3D:quaternion", "rerun.components.RotationQuat", 4))  # as rr.Transform3D.columns has them
 
 
 def blueprint() -> rrb.Blueprint:
@@ -94,6 +103,7 @@ class Recorder:
         self._next_flush = FLUSH_PERIOD
         self._node_ids: list[str] = []
         self._status: dict[str, str] = {}
+        self._events: list[_Event] = []  # status changes since the last flush
         if scene is not None:
             self.attach(scene)
 
@@ -102,8 +112,15 @@ class Recorder:
         self.scene = scene
         m = scene.model
         self._bodies = sorted({int(m.geom_bodyid[g]) for g in range(m.ngeom)} - {0})
-        self._sent: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # body -> the last pose sent
+        nb = len(self._bodies)
+        self._sent_pos, self._sent_quat = np.zeros((nb, 3)), np.zeros((nb, 4))  # each body's last pose sent
+        self._has_sent = np.zeros(nb, dtype=bool)
         self._paths = {b: self._body_path(b) for b in self._bodies}
+        self._fields = [tuple(pa.field(f"/{self._paths[b]}:{comp}", pa.list_(pa.list_(pa.field("item", pa.float32(), False), width)),
+                                  metadata={"rerun:kind": "data", "rerun:entity_path": f"/{self._paths[b]}",
+                                            "rerun:archetype": "rerun.archetypes.Transform3D",
+                                            "rerun:component": comp, "rerun:component_type": ctype})
+                         for comp, ctype, width in _TRANSFORM_COLUMNS) for b in self._bodies]
         self._log_shapes()
 
     def _viewer_gone(self, why: str) -> None:
@@ -137,16 +154,33 @@ class Recorder:
         self.flush()
         if self.write_problem is not None or self._nearly_full():
             return
+        self.ready(deadline)
+
+    def ready(self, deadline: float = FLUSH_DEADLINE) -> None:
+        """Wait (at most ``deadline`` seconds) until the file or viewer has what was logged so far (the scene, the
+        tree, the plan): called as execution starts. The buffered poses stay for the first flush."""
+        if self.write_problem is not None:
+            return
         try:
             self.rec.flush(timeout_sec=deadline if self.viewer_problem is None else 0.0)
         except RuntimeError as exc:  # rerun: "Flush timed out", or its file writer stopped
             if self._spawned:
                 self._viewer_gone("the rerun viewer does not take the recording (it failed or was closed)")
             else:
-                free = self._free()
-                self._stop_writing(f"its device is full ({free:,} bytes free)" if free is not None and free < FULL
-                                   else str(exc))
-                self._dead = True
+                self._writer_died(exc)
+
+    def _flush_file(self) -> None:
+        """Start the flush of a file to disk (rerun's writer finishes it): no wait."""
+        try:
+            self.rec.flush(timeout_sec=0.0)
+        except RuntimeError as exc:
+            if "timed out" not in str(exc).lower():  # the writer is busy, not dead: it goes on
+                self._writer_died(exc)
+
+    def _writer_died(self, exc: RuntimeError) -> None:
+        free = self._free()
+        self._stop_writing(f"its device is full ({free:,} bytes free)" if free is not None and free < FULL else str(exc))
+        self._dead = True
 
     def _body_path(self, b: int) -> str:
         name = mujoco.mj_id2name(self.scene.model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
@@ -190,27 +224,73 @@ class Recorder:
         self._quat.append(data.xquat[self._bodies].copy())
         if data.time + 1e-9 >= self._next_flush:
             self._next_flush = data.time + FLUSH_PERIOD
-            self.sync()
+            if self._spawned:
+                self.sync()  # a viewer: wait for it (with a deadline), to notice one that went away
+            else:
+                self.flush()
+                if self.write_problem is None and not self._nearly_full():
+                    self._flush_file()
 
     def flush(self) -> None:
-        if self.write_problem is not None:
-            self._times, self._pos, self._quat = [], [], []
+        """Send what was buffered since the last flush: the moving bodies' poses and the tree's status changes."""
+        if self.write_problem is not None:  # the file is closed: what follows is dropped
+            self._times, self._pos, self._quat, self._events = [], [], [], []
+        self._flush_events()
         if not self._times:
             return
         times = np.array(self._times)
-        pos, quat = np.array(self._pos), np.array(self._quat)
-        for k, b in enumerate(self._bodies):
-            p0, q0 = pos[0, k], quat[0, k]
-            sent = self._sent.get(b)
-            still = bool(np.abs(pos[:, k] - p0).max() < STILL and np.abs(quat[:, k] - q0).max() < STILL)
-            if still and sent is not None and np.abs(sent[0] - p0).max() < STILL and np.abs(sent[1] - q0).max() < STILL:
-                continue  # a body that has not moved since it was last sent (the table, a resting arm): its pose holds
-            self._sent[b] = (p0.copy(), q0.copy()) if still else (pos[-1, k].copy(), quat[-1, k].copy())
-            self.rec.send_columns(
-                self._paths[b], indexes=[rr.TimeColumn(TIMELINE, duration=times)],
-                columns=rr.Transform3D.columns(translation=pos[:, k], quaternion=quat[:, k][:, [1, 2, 3, 0]]),
-            )
+        pos, quat = np.array(self._pos), np.array(self._quat)  # (samples, bodies, 3 or 4)
         self._times, self._pos, self._quat = [], [], []
+        p0, q0 = pos[0], quat[0]
+        still = (np.abs(pos - p0).max(axis=(0, 2)) < STILL) & (np.abs(quat - q0).max(axis=(0, 2)) < STILL)
+        unchanged = (self._has_sent & (np.abs(self._sent_pos - p0).max(axis=1) < STILL)
+                     & (np.abs(self._sent_quat - q0).max(axis=1) < STILL))
+        send = ~(still & unchanged)  # a body that has not moved since it was last sent (the table, a resting arm): its pose holds
+        if not send.any():
+            return
+        self._sent_pos[send] = np.where(still[:, None], p0, pos[-1])[send]
+        self._sent_quat[send] = np.where(still[:, None], q0, quat[-1])[send]
+        self._has_sent |= send
+        n = len(times)
+        moving = np.flatnonzero(send)
+        offsets = pa.array(np.arange(n + 1, dtype=np.int32))  # one pose per row (a list of one component)
+        # one flat float32 array per component for every moving body (body-major); each body's column slices it
+        flat = (pa.array(np.ascontiguousarray(pos[:, moving].transpose(1, 0, 2), dtype=np.float32).reshape(-1)),
+                pa.array(np.ascontiguousarray(quat[:, moving][:, :, [1, 2, 3, 0]].transpose(1, 0, 2),  # wxyz -> xyzw
+                                              dtype=np.float32).reshape(-1)))
+        fields = [pa.field(TIMELINE, pa.duration("ns"), metadata={"rerun:kind": "index", "rerun:index_name": TIMELINE})]
+        columns = [pa.array((times * 1e9).astype("timedelta64[ns]"), pa.duration("ns"))]  # as rr.TimeColumn converts
+        poses = [pa.FixedSizeListArray.from_arrays(values, type=f.type.value_type) for values, f in zip(flat, self._fields[0])]
+        for j, k in enumerate(moving):
+            for field, body_poses in zip(self._fields[k], poses):
+                columns.append(pa.ListArray.from_arrays(offsets, body_poses.slice(n * j, n), type=field.type))
+                fields.append(field)
+        self.rec.send_record_batch(pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields)))
+
+    def _flush_events(self) -> None:
+        """The buffered status changes: a column of texts for ``tree/log`` and one of node colours for ``tree/graph``,
+        in one record batch when every change recoloured the graph (else the colours in a second one)."""
+        if not self._events:
+            return
+        events, self._events = self._events, []
+        index = _index_field()
+        rows = pa.array(np.arange(len(events) + 1, dtype=np.int32))
+        log = [pa.ListArray.from_arrays(rows, pa.array([e[1] for e in events], pa.utf8())),
+               pa.ListArray.from_arrays(rows, pa.array([e[2] for e in events], pa.utf8()))]
+        coloured = [e for e in events if e[3] is not None]
+        graph = []
+        if coloured:
+            nodes = pa.array(np.cumsum([0] + [len(e[3]) for e in coloured], dtype=np.int32))  # type: ignore[arg-type]
+            graph = [pa.ListArray.from_arrays(nodes, pa.array(np.array([c for e in coloured for c in e[3]],  # type: ignore[union-attr]
+                                                                       dtype=np.uint32)))]
+        if len(coloured) == len(events):
+            columns, fields = [_duration(events), *log, *graph], [index, *_LOG_FIELDS, *_GRAPH_FIELDS[: len(graph)]]
+            self.rec.send_record_batch(pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields)))
+            return
+        self.rec.send_record_batch(pa.RecordBatch.from_arrays([_duration(events), *log], schema=pa.schema([index, *_LOG_FIELDS])))
+        if graph:
+            self.rec.send_record_batch(pa.RecordBatch.from_arrays([_duration(coloured), *graph],
+                                                                  schema=pa.schema([index, *_GRAPH_FIELDS])))
 
     def log_tree(self, root: py_trees.behaviour.Behaviour, time: float = 0.0) -> None:
         self.rec.set_time(TIMELINE, duration=time)
@@ -229,14 +309,15 @@ class Recorder:
         return [STATUS_COLOURS[self._status.get(n, "INVALID")] for n in self._node_ids]
 
     def log_event(self, time: float, node: str, message: str) -> None:
-        self.rec.set_time(TIMELINE, duration=time)
+        """A status change: a line of ``tree/log`` and the graph's colours at ``time``, sent at the next flush."""
         status = message.split(":")[0].strip()
         level = "ERROR" if status == "FAILURE" else "INFO"
-        self.rec.log("tree/log", rr.TextLog(f"{node}: {message}", level=level))
+        colours = None
         if node in self._status and status in STATUS_COLOURS:
             self._status[node] = status
             # only the colours change: the node ids and labels logged with the tree stay (rerun's partial update)
-            self.rec.log("tree/graph", rr.GraphNodes.from_fields(colors=self._colours()))
+            colours = [_PACKED[self._status.get(n, "INVALID")] for n in self._node_ids]
+        self._events.append((time, f"{node}: {message}", level, colours))
 
     def log_plan(self, plan: Plan, site_positions: Callable[[BehStep], list[np.ndarray]], time: float,
                  motion_positions: Callable[[BehStep], dict[str, list[np.ndarray]]] | None = None) -> None:
@@ -303,6 +384,27 @@ def _listening(port: int) -> bool:
 def _plan_path(node: str) -> str:
     """``plan/<node id>`` with each part of the node's id escaped for rerun (ids hold spaces, commas)."""
     return "plan/" + "/".join(rr.escape_entity_path_part(p) for p in node.split("/"))
+
+
+def _duration(events: list[_Event]) -> pa.Array:
+    """The events' simulated times as rerun's set_time has them (rounded to the nanosecond)."""
+    return pa.array(np.array([round(1e9 * e[0]) for e in events], dtype="timedelta64[ns]"), pa.duration("ns"))
+
+
+def _index_field() -> pa.Field:
+    return pa.field(TIMELINE, pa.duration("ns"), metadata={"rerun:kind": "index", "rerun:index_name": TIMELINE})
+
+
+def _data_field(entity: str, column: rr.ComponentColumn) -> pa.Field:
+    """A record batch's field for ``entity``'s component as rerun's own column of it has it (name, type, descriptor)."""
+    d = column.component_descriptor()
+    return pa.field(f"/{entity}:{d.component}", column.as_arrow_array().type,
+                    metadata={"rerun:kind": "data", "rerun:entity_path": f"/{entity}", "rerun:archetype": d.archetype or "",
+                              "rerun:component": d.component, "rerun:component_type": d.component_type or ""})
+
+
+_LOG_FIELDS = [_data_field("tree/log", c) for c in rr.TextLog.columns(text=["-"], level=["INFO"])]
+_GRAPH_FIELDS = [_data_field("tree/graph", c) for c in rr.GraphNodes.columns(colors=np.zeros(1, dtype=np.uint32))]
 
 
 def _xyzw(wxyz: np.ndarray) -> list[float]:
