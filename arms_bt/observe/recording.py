@@ -96,9 +96,9 @@ class Recorder:
         self.rec.send_blueprint(blueprint())
         self._bodies: list[int] = []
         self._paths: dict[int, str] = {}
-        self._times: list[float] = []
-        self._pos: list[np.ndarray] = []
-        self._quat: list[np.ndarray] = []
+        # (time, body positions, body quaternions) per sample: one append each, so that a signal between two
+        # statements never leaves the buffers of different lengths
+        self._samples: list[tuple[float, np.ndarray, np.ndarray]] = []
         self._next_sample = 0.0
         self._next_flush = FLUSH_PERIOD
         self._node_ids: list[str] = []
@@ -219,9 +219,7 @@ class Recorder:
         if data.time + 1e-9 < self._next_sample:
             return
         self._next_sample = data.time + SAMPLE_PERIOD
-        self._times.append(float(data.time))
-        self._pos.append(data.xpos[self._bodies].copy())
-        self._quat.append(data.xquat[self._bodies].copy())
+        self._samples.append((float(data.time), data.xpos[self._bodies].copy(), data.xquat[self._bodies].copy()))
         if data.time + 1e-9 >= self._next_flush:
             self._next_flush = data.time + FLUSH_PERIOD
             if self._spawned:
@@ -234,13 +232,13 @@ class Recorder:
     def flush(self) -> None:
         """Send what was buffered since the last flush: the moving bodies' poses and the tree's status changes."""
         if self.write_problem is not None:  # the file is closed: what follows is dropped
-            self._times, self._pos, self._quat, self._events = [], [], [], []
+            self._samples, self._events = [], []
         self._flush_events()
-        if not self._times:
+        samples, self._samples = self._samples, []
+        if not samples:
             return
-        times = np.array(self._times)
-        pos, quat = np.array(self._pos), np.array(self._quat)  # (samples, bodies, 3 or 4)
-        self._times, self._pos, self._quat = [], [], []
+        times = np.array([t for t, _, _ in samples])
+        pos, quat = np.array([p for _, p, _ in samples]), np.array([q for _, _, q in samples])  # (samples, bodies, 3 or 4)
         p0, q0 = pos[0], quat[0]
         still = (np.abs(pos - p0).max(axis=(0, 2)) < STILL) & (np.abs(quat - q0).max(axis=(0, 2)) < STILL)
         unchanged = (self._has_sent & (np.abs(self._sent_pos - p0).max(axis=1) < STILL)
