@@ -210,6 +210,8 @@ class SocketWatch:
 
         from arms_bt.execution.monitor import MotionStopped
 
+        if not self.world.monitor.enabled:
+            return  # --monitor off: a baseline that watches nothing
         sim = self.world.sim
         held = self.world.estimator.in_hand(self.arm, self.tool)
         if held is None:
