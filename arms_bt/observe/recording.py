@@ -21,7 +21,11 @@ process leaves a file that ``rerun rrd print`` reads up to about that long
 before the kill; ``close()`` flushes and writes the footer, so an interrupted
 run leaves a file that ``rerun rrd verify`` accepts. Every wait for a viewer has a
 deadline: a viewer (``--spawn``) that failed to start or went away is
-reported once and the run goes on without waiting for it.
+reported once and the run goes on without waiting for it. A file whose
+device runs low (under RESERVE free) is closed there, footer and all, before
+rerun's writer meets a full disk; a writer that died anyway is never waited
+for (see :meth:`Recorder.close`). Either way the run goes on and the command
+ends with exit 4 after its outcome.
 """
 
 from __future__ import annotations
@@ -136,7 +140,7 @@ class Recorder:
             print(f"arms-bt: {self.write_problem}; going on without it (the report is still written)", file=sys.stderr)
 
     def _free(self) -> int | None:
-        return free_bytes((self._path or Path(".")).resolve().parent) if self._path is not None else None
+        return free_bytes(Path(self._path).resolve().parent) if self._path is not None else None
 
     def _nearly_full(self) -> bool:
         """A device nearly full: the file is closed (rerun writes its footer) before rerun's writer meets a full
