@@ -208,8 +208,13 @@ class Session:
         self.report.phase = "done"
 
     def _failure_text(self) -> str:
+        """The failed node and why; where recovery had re-entered the group at that node, what sent it there."""
         f = self.report.failure or {}
-        return f"{f.get('node')}: {f.get('message') or f.get('reason')}"
+        text = f"{f.get('node')}: {f.get('message') or f.get('reason')}"
+        last = self.report.recoveries[-1] if self.report.recoveries else None
+        if last is not None and last.get("at") == f.get("node"):
+            text += f" (re-entered there after: {last.get('why')})"
+        return text
 
 
 def recording_name(task: str, seed: int) -> str:

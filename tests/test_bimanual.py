@@ -159,6 +159,21 @@ def test_a_hand_opened_mid_carry_is_a_lost_grasp_of_the_place():
     assert r.perturbations and r.perturbations[0]["time"] <= r.events[-1]["time"]
 
 
+
+def test_with_recovery_the_failure_says_what_sent_the_group_back_to_the_grasp():
+    """Recovery on: the lost grasp re-enters the linked group at bimanual_grasp, whose set is empty with the bar
+    now by the stand; the one line that ends the run names that node and what sent the group back there."""
+    from arms_bt.execution.perturb import Perturbation
+
+    opened = Perturbation.parse("open:right@before=place(bar, stand)/MOVE FOR BEHAVIOR+1.0")
+    with pytest.raises(TaskFailed) as failed:
+        _run(7, perturb=(opened,))
+    r = _last_session.report
+    assert [x["at"] for x in r.recoveries] == ["carry_bar/linked/bimanual_grasp(bar)"]
+    assert r.failure["node"] == "carry_bar/linked/bimanual_grasp(bar)"
+    assert str(failed.value).endswith(f"(re-entered there after: {r.recoveries[0]['why']})")
+    assert "lost grasp of bar (out of the right hand)" in str(failed.value)
+
 def test_verification_fails_at_the_place_when_the_stand_is_out_of_reach():
     from arms_bt.executive.context import PlanningContext
     from arms_bt.executive.tree import compile_task

@@ -153,3 +153,4 @@ def test_a_driver_pushed_along_its_grip_mid_turn_is_a_slip_in_the_hand():
     assert slipped and slipped[-1]["node"].endswith("route direct/linked/" + behaviour), slipped
     assert 0.0 < slipped[-1]["time"] - r.perturbations[0]["time"] < 0.2
     assert not _events(session, "lost grasp of impact")
+
