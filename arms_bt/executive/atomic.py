@@ -23,7 +23,7 @@ from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.idle_arm import IdleMove
 from arms_bt.executive.plan import ManipulationSetResult, Tried
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
-from arms_bt.manipulation.phases import CONTROL_DT, ArmMotion, Watch
+from arms_bt.manipulation.phases import CONTROL_DT, MAX_JUMP, ArmMotion, Watch, jump
 from arms_bt.planning.collision import PLANNING_MARGIN
 from arms_bt.planning.explain import collision_partner
 from arms_bt.planning.timing import TimingError, Trajectory, time_path
@@ -31,9 +31,8 @@ from arms_bt.reasons import Reason, Rejection
 from arms_bt.world.interface import World
 from arms_bt.world.state import WorldState
 
-__all__ = ["generate_manipulation_set", "move_arm_using_plan", "move_for_behavior", "plan_arm_to_pose", "run_to_end", "stay"]
+__all__ = ["generate_manipulation_set", "move_arm_using_plan", "move_for_behavior", "plan_arm_to_pose", "run_to_end", "stay", "stays"]
 
-MAX_JUMP = 0.9  # [rad] largest joint change allowed along a short Cartesian motion (else the IK flipped)
 IK_RESTARTS = 4
 
 
@@ -71,14 +70,14 @@ def generate_manipulation_set(
         budget.spend(ik_iterations=contact.work, ik_solves=1)
         pre = ik.solve(poses.pre, contact.q, qpos) if contact.success else contact
         budget.spend(ik_iterations=pre.work if contact.success else 0, ik_solves=int(contact.success))
-        if not pre.success or _jump(pre.q, contact.q) > MAX_JUMP:
+        if not pre.success or jump(pre.q, contact.q) > MAX_JUMP:
             reject(c.id, poses.pre, Rejection(Reason.NO_IK, "contact" if not contact.success else "pre-pose"))
             continue
         qs = [pre.q, contact.q]
         for target in (*poses.via, poses.after):
             solved = ik.solve(target, qs[-1], qpos)
             budget.spend(ik_iterations=solved.work, ik_solves=1)
-            if not solved.success or _jump(qs[-1], solved.q) > MAX_JUMP:
+            if not solved.success or jump(qs[-1], solved.q) > MAX_JUMP:
                 break
             qs.append(solved.q)
         if len(qs) < 3 + len(poses.via):
@@ -103,10 +102,6 @@ def generate_manipulation_set(
         members.append(member)
     key = (lambda m: (m.cost, m.rank)) if behaviour.rank_by_motion else (lambda m: (m.rank, m.cost))
     return ManipulationSetResult(tuple(sorted(members, key=key)), counts, tuple(rejected))
-
-
-def _jump(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.max(np.abs(a - b)))
 
 
 def _between(*qs: np.ndarray, steps: int = 4) -> list[np.ndarray]:
@@ -156,6 +151,12 @@ def stay(world: WorldState, member: Member) -> ArmPlanResult:
     return ArmPlanResult(q, Trajectory(CONTROL_DT, q.copy()), 0.0, None)
 
 
+def stays(path: Trajectory) -> bool:
+    """Whether a planned path is ``stay``'s: the behaviour's own motion moves the arms."""
+    q = np.asarray(path.q)
+    return len(q) > 1 and not np.any(q != q[0])
+
+
 def move_arm_using_plan(
     world: World, arm: str, path: Trajectory, keeps: tuple[str, ...] = (),
     idle: IdleMove | None = None,
@@ -171,7 +172,7 @@ def move_arm_using_plan(
                                                      Watch(contact_free=True)))
         if stopped is not None:
             return stopped
-    if not np.any(path.q != path.q[0]):  # a path that stays (see ``stay``): the behaviour's own motion moves the arms
+    if stays(path):
         return Outcome(True, "stays: the behaviour's own motion moves the arms")
     stopped = yield from world.perform(ArmMotion(arm, path.q[[0, -1]], path, Watch(keeps, contact_free=True)))
     if stopped is not None:

@@ -69,12 +69,8 @@ class PlanArmToPose(AtomicTask):
 
     def update(self) -> Status:
         step = self._ex().step(self.beh)
-        import numpy as np  # here: compiling a tree loads no NumPy
-
-        q = np.asarray(step.path.q)
-        stays = len(q) > 1 and not np.any(q != q[0])  # atomic.stay: the behaviour's own motion moves both arms
-        self.feedback_message = ("the arm stays: the behaviour's own motion moves both arms" if stays
-                                 else f"{len(q)} samples, {step.path.duration:.2f} s")
+        self.feedback_message = ("the arm stays: the behaviour's own motion moves both arms" if atomic.stays(step.path)
+                                 else f"{len(step.path.q)} samples, {step.path.duration:.2f} s")
         return Status.SUCCESS
 
 

@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from arms_bt.execution.safety import START_BOUND, Limits, check_trajectory
+from arms_bt.executive.budget import Budget
 from arms_bt.manipulation.behaviour import Member
 from arms_bt.manipulation.phases import BEHAVIOUR_ACCEL, BEHAVIOUR_SPEED, CONTROL_DT, START_TOL, Watch, behaviour_timing
 from arms_bt.planning.closed_chain import ClosedChainPlanner, SlaveIK, _SiteFK
@@ -41,10 +42,11 @@ from arms_bt.reasons import Rejection
 from arms_bt.scene.model import SceneModel
 from arms_bt.world.pose import Mat4, inv
 
-__all__ = ["BothHands", "TwoArmMove", "TwoHandMember", "arm_paths", "chain_now", "other_arm", "partner", "site_fk", "slave_ik", "straight_chain"]
+__all__ = ["BothHands", "TwoArmMove", "TwoHandMember", "arm_paths", "chain_leg", "chain_now", "other_arm", "partner",
+           "site_fk", "slave_ik", "straight_chain"]
 
 FADE = 25  # path rows over which a re-chained leg's start offset fades out
-CHECK_EVERY = 1  # servo updates between monitor checks
+CHAIN_STATES = 4000  # IK-solved states one candidate's OMPL closed-chain query may spend where the straight leg breaks
 
 _fk: weakref.WeakKeyDictionary[SceneModel, dict[str, _SiteFK]] = weakref.WeakKeyDictionary()
 _ik: weakref.WeakKeyDictionary[SceneModel, dict[str, SlaveIK]] = weakref.WeakKeyDictionary()
@@ -100,6 +102,21 @@ def straight_chain(planner: ClosedChainPlanner, q_start: NDArray[np.float64], q_
     planner.cache[q_start[:7].tobytes()] = q_start[7:].copy()
     rows = planner.walk(q_start[:7].copy(), np.asarray(q_master_goal, float))
     return None if rows is None else np.vstack([q_start, np.array(rows)])
+
+
+def chain_leg(planner: ClosedChainPlanner, q_start: NDArray[np.float64], q_master_goal: NDArray[np.float64],
+              budget: Budget, timeout: float, straight_states: int = 10_000) -> NDArray[np.float64] | None:
+    """A closed-chain leg (N, 14) from q_start to the master at q_master_goal: the straight chain first, OMPL's
+    closed-chain query (at most CHAIN_STATES states) where that breaks; the states solved are spent as checks."""
+    rows = straight_chain(planner, q_start, q_master_goal, max_states=straight_states)
+    spent = planner.states
+    if rows is None:
+        planned = planner.plan(q_start, q_master_goal, timeout=timeout, max_states=max(1, min(CHAIN_STATES, budget.left - spent)))
+        spent += planner.states
+        rows = planned.path if planned.solved else None
+        budget.spend(rrt_queries=1)
+    budget.spend(checks=spent)
+    return rows
 
 
 @dataclass(frozen=True)

@@ -25,12 +25,15 @@ from arms_bt.planning.timing import TimingError, Trajectory, reanchored, time_pa
 if TYPE_CHECKING:
     from arms_bt.executive.worlds import ModelWorld, PhysicalWorld
 
-__all__ = ["CONTROL_DT", "BEHAVIOUR_SPEED", "ArmMotion", "HandAction", "Phase", "Watch"]
+__all__ = ["CONTROL_DT", "BEHAVIOUR_SPEED", "MAX_JUMP", "STRAIGHT_STEPS", "ArmMotion", "HandAction", "Phase", "Watch",
+           "jump", "straight"]
 
 CONTROL_DT = 0.002  # [s] trajectories are sampled at the physics step
 BEHAVIOUR_SPEED = 0.5  # [rad/s] joint speed limit of a behaviour's own (contact) motions
 BEHAVIOUR_ACCEL = 1.0  # [rad/s^2]
 START_TOL = 1e-4  # [rad] a measured start further than this from a trajectory's first sample is re-anchored
+MAX_JUMP = 0.9  # [rad] largest joint change allowed along a behaviour's short Cartesian motion (else the IK flipped)
+STRAIGHT_STEPS = 9  # states checked along a straight joint leg of a behaviour's motion
 
 Actuator = Literal["grip", "trigger"]
 
@@ -54,6 +57,16 @@ def behaviour_timing(waypoints: NDArray[np.float64]) -> Trajectory:
         _TIMINGS[key] = timed
     return timed
 
+
+
+def jump(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """The largest joint change [rad] from a to b."""
+    return float(np.max(np.abs(a - b)))
+
+
+def straight(a: NDArray[np.float64], b: NDArray[np.float64], steps: int = STRAIGHT_STEPS) -> NDArray[np.float64]:
+    """``steps`` joint states from a to b along the straight line, both ends included (what a leg's check tests)."""
+    return np.array([a + (b - a) * t for t in np.linspace(0.0, 1.0, steps)])
 
 @dataclass(frozen=True)
 class Watch:

@@ -32,7 +32,7 @@ from arms_bt.executive.budget import Budget
 from arms_bt.executive.context import PlanningContext
 from arms_bt.manipulation import bimanual
 from arms_bt.manipulation.behaviour import Member
-from arms_bt.manipulation.phases import Phase, Watch
+from arms_bt.manipulation.phases import MAX_JUMP, Phase, Watch, jump, straight
 from arms_bt.planning.closed_chain import ClosedChainPlanner
 from arms_bt.planning.collision import PLANNING_MARGIN, ArmsCollisionChecker, Held
 from arms_bt.reasons import Reason, Rejection
@@ -42,10 +42,7 @@ from arms_bt.world.state import WorldState
 
 __all__ = ["carry_motion", "carried", "placed_world", "resolve_carry"]
 
-MAX_JUMP = 0.9  # [rad]
-CHECK_STEPS = 9
 CARRY_TIMEOUT = 5.0  # [s] wall-clock guard of one closed-chain query (the work budget decides first)
-CARRY_STATES = 4000  # IK-solved states one candidate's closed-chain query may spend (the rest stay for the others)
 
 
 def carried(world: WorldState, obj: str) -> bool:
@@ -66,15 +63,8 @@ def resolve_carry(ctx: PlanningContext, world: WorldState, member: Member, objec
     holding = ArmsCollisionChecker(scene, arms, ctx.qpos(world), {master: Held(obj, grasp_m.T_site_object)},
                                    margin=PLANNING_MARGIN, also_holding=(slave,))
     carry = ClosedChainPlanner(scene, master, slave, T_chain, holding)
-    rows = bimanual.straight_chain(carry, q_start, member.q_pre, max_states=max(1, budget.left))
-    spent = carry.states
-    if rows is None:
-        planned = carry.plan(q_start, member.q_pre, timeout=min(CARRY_TIMEOUT, budget.wall_left),
-                             max_states=max(1, min(CARRY_STATES, budget.left - spent)))
-        spent += carry.states
-        rows = planned.path if planned.solved else None
-        budget.spend(rrt_queries=1)
-    budget.spend(checks=spent)
+    rows = bimanual.chain_leg(carry, q_start, member.q_pre, budget, min(CARRY_TIMEOUT, budget.wall_left),
+                              straight_states=max(1, budget.left))
     if rows is None:
         return Rejection(Reason.BUDGET if budget.exhausted else Reason.NO_PATH, f"the closed-chain carry to above {surface}")
     # lowering: the surface is touched by the object (the master's held object), so it is left out
@@ -93,12 +83,12 @@ def resolve_carry(ctx: PlanningContext, world: WorldState, member: Member, objec
     qpos = ctx.qpos(w_placed)
     after = ik.solve(T_slave_after, q_slave_contact, qpos)
     budget.spend(ik_iterations=after.work, ik_solves=1)
-    if not after.success or float(np.max(np.abs(after.q - q_slave_contact))) > MAX_JUMP:
+    if not after.success or jump(after.q, q_slave_contact) > MAX_JUMP:
         return Rejection(Reason.NO_IK, f"{slave} hand's retreat")
     # the hands leave the object and the surface it is on (the one-hand place leaves both out of its retreat too)
     leaving = ArmsCollisionChecker(scene, arms, qpos, margin=0.0, ignore_objects=frozenset({obj, surface}))
     a, b = down[-1], np.concatenate([member.q_after, after.q])
-    retreat = np.array([a + (b - a) * t for t in np.linspace(0.0, 1.0, CHECK_STEPS)])
+    retreat = straight(a, b)
     bad = leaving.first_invalid(retreat)
     budget.spend(checks=leaving.checks)
     if bad < len(retreat):
@@ -117,13 +107,17 @@ def _lift(member: Member, obj: str, surface: str) -> float:
 def placed_world(ctx: PlanningContext, world: WorldState, member: Member, objects: tuple[str, ...],
                  q_both: np.ndarray) -> WorldState:
     """The world with the object down on the surface, both arms at q_both (14,), both hands open and holding nothing."""
-    obj = objects[0]
+    slave = next(a for a in world.holders_of(objects[0]) if a != member.arm)
+    w = _released(world, member, slave, objects[0])
+    w = w.with_arm(member.arm, q_both[:7]).with_arm(slave, q_both[7:])
+    return w.with_gripper(member.arm, GRIP_OPEN).with_gripper(slave, GRIP_OPEN)
+
+
+def _released(world: WorldState, member: Member, slave: str, obj: str) -> WorldState:
+    """Gr without either hand; the object where the master's contact pose puts it."""
     grasp = world.grasp_of(member.arm)
     assert grasp is not None
-    slave = next(a for a in world.holders_of(obj) if a != member.arm)
     w = world.without_grasp(member.arm).without_grasp(slave)
-    w = w.with_arm(member.arm, q_both[:7]).with_arm(slave, q_both[7:])
-    w = w.with_gripper(member.arm, GRIP_OPEN).with_gripper(slave, GRIP_OPEN)
     return w.with_object(obj, member.poses.contact @ grasp.T_site_object)
 
 
@@ -143,8 +137,4 @@ def carry_motion(member: Member, objects: tuple[str, ...]) -> tuple[Phase, ...]:
 def carry_effect(scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
     """Gr without either hand; the object where the master's contact pose puts it."""
     assert isinstance(member, bimanual.TwoHandMember)
-    obj = objects[0]
-    grasp = world.grasp_of(member.arm)
-    assert grasp is not None
-    w = world.without_grasp(member.arm).without_grasp(member.slave)
-    return w.with_object(obj, member.poses.contact @ grasp.T_site_object)
+    return _released(world, member, member.slave, objects[0])

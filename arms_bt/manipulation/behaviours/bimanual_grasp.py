@@ -65,9 +65,6 @@ SPEC = BehaviourSpec("bimanual_grasp", 1, 1, None, "grasp", roles=("movable",), 
                      doc="both hands grasp one object (master and slave) and lift it; a following place puts it down with both")
 
 IK_RESTARTS = 4
-MAX_JUMP = 0.9  # [rad] as a behaviour's own Cartesian motion allows (executive.atomic)
-CHECK_STEPS = 9  # states checked along each straight leg
-LIFT_STATES = 4000  # IK-solved states one candidate's closed-chain lift may spend where the straight one breaks
 
 
 def _pair(scene: SceneModel, world: WorldState, obj: str, arm: str, c: Candidate) -> tuple[Mat4, Mat4]:
@@ -135,7 +132,7 @@ class BimanualGrasp(Behaviour):
             return Rejection(Reason.NO_IK, f"{slave} hand's contact")
         pre = ik.solve(T_pre, contact.q, qpos)
         budget.spend(ik_iterations=pre.work, ik_solves=1)
-        if not pre.success or float(np.max(np.abs(pre.q - contact.q))) > MAX_JUMP:
+        if not pre.success or phases.jump(pre.q, contact.q) > phases.MAX_JUMP:
             return Rejection(Reason.NO_IK, f"{slave} hand's pre-pose")
         arms = (master, slave)
         planner = TwoArmPlanner(scene, arms)
@@ -148,7 +145,7 @@ class BimanualGrasp(Behaviour):
             from arms_bt.planning.collision import PLANNING_MARGIN
             return Rejection(Reason.IN_COLLISION, bimanual.partner(scene, arms, qpos, q_pre, "the pre-poses", PLANNING_MARGIN))
         touching = ArmsCollisionChecker(scene, arms, qpos, margin=0.0, ignore_objects=frozenset({obj}))
-        approach = np.array([q_pre + (q_contact - q_pre) * t for t in np.linspace(0.0, 1.0, CHECK_STEPS)])
+        approach = phases.straight(q_pre, q_contact)
         bad = touching.first_invalid(approach)
         budget.spend(checks=touching.checks)
         if bad < len(approach):
@@ -165,14 +162,7 @@ class BimanualGrasp(Behaviour):
         lifting = ArmsCollisionChecker(scene, arms, closed, margin=0.0, ignore_objects=frozenset({obj}))
         T_chain = bimanual.chain_now(scene, master, slave, member.q_contact, contact.q)
         chain = ClosedChainPlanner(scene, master, slave, T_chain, lifting)
-        rows = bimanual.straight_chain(chain, q_contact, member.q_after)
-        spent = chain.states
-        if rows is None:
-            planned = chain.plan(q_contact, member.q_after, timeout=budget.wall_left, max_states=max(1, min(LIFT_STATES, budget.left - spent)))
-            rows = planned.path if planned.solved else None
-            spent += chain.states
-            budget.spend(rrt_queries=1)
-        budget.spend(checks=spent)
+        rows = bimanual.chain_leg(chain, q_contact, member.q_after, budget, budget.wall_left)
         if rows is None:
             return Rejection(Reason.NO_PATH, "the closed-chain lift")
         try:

@@ -72,7 +72,6 @@ GIVER_OPENS = 0.012  # [m] the giving hand opens this far past the object only (
 RECEIVER_OPEN = 0.035  # [m] the receiving hand's finger travel on approach (fully open it meets the giving palm)
 IK_RESTARTS = 4
 RECEIVER_TRIES = 2  # IK solutions of the receiving arm tried for one candidate
-MAX_JUMP = 0.9  # [rad] as a behaviour's own Cartesian motion allows (executive.atomic)
 SQUARE = 0.2  # |cos| between the two hands' closing directions at most this
 
 
@@ -118,10 +117,6 @@ def held_width(scene: SceneModel, obj: str, T_site_object: Mat4, fallback: float
     return min(half, model.GRIP_OPEN)
 
 
-def other_arm(scene: SceneModel, arm: str) -> str:
-    return next(a for a in scene.arms if a != arm)
-
-
 class Handover(Behaviour):
     spec = SPEC
     closes_hand = False  # the giver opens
@@ -140,7 +135,7 @@ class Handover(Behaviour):
         giver_site = pose.inv(grasp.T_site_object)  # T_object_site of the giving hand
         receiver = _receiver_grasps(obj)
         assert holder is not None
-        toward = scene.arm_base(holder) - scene.arm_base(other_arm(scene, holder))  # from the receiver to the giver
+        toward = scene.arm_base(holder) - scene.arm_base(bimanual.other_arm(scene, holder))  # from the receiver to the giver
         toward[2] = 0.0
         toward /= max(float(np.linalg.norm(toward)), 1e-9)
 
@@ -161,7 +156,7 @@ class Handover(Behaviour):
         import numpy as np
         assert grasp is not None and grasp.object == objects[0]  # the precondition
         contact = c.T @ pose.inv(grasp.T_site_object)
-        away = scene.arm_base(arm) - scene.arm_base(other_arm(scene, arm))
+        away = scene.arm_base(arm) - scene.arm_base(bimanual.other_arm(scene, arm))
         away[2] = 0.0
         away *= GIVER_PRE / max(float(np.linalg.norm(away)), 1e-9)
         pre = pose.translation(*away) @ contact
@@ -170,7 +165,6 @@ class Handover(Behaviour):
     def resolve(self, ctx: PlanningContext, world: WorldState, member: Member, objects: tuple[str, ...],
                 budget: Budget) -> Member | Rejection:
         """The receiver's poses and the path that brings both hands together, or why there are none."""
-        import numpy as np
 
         from arms_bt.executive.worlds import moved
         from arms_bt.manipulation.phases import CONTROL_DT
@@ -179,7 +173,7 @@ class Handover(Behaviour):
         from arms_bt.planning.timing import TimingError, time_path
 
         scene, obj, giver = ctx.scene, objects[0], member.arm
-        receiver = other_arm(scene, giver)
+        receiver = bimanual.other_arm(scene, giver)
         grasp = world.grasp_of(giver)
         assert grasp is not None
         c = next(c for c in sets.load_set(obj, self.name).candidates if c.id == member.candidate)
@@ -207,7 +201,7 @@ class Handover(Behaviour):
             for T in (T_pre, T_after):
                 r = ik.solve(T, contact.q, qpos)
                 budget.spend(ik_iterations=r.work, ik_solves=1)
-                if r.success and float(np.max(np.abs(r.q - contact.q))) <= MAX_JUMP:
+                if r.success and phases.jump(r.q, contact.q) <= phases.MAX_JUMP:
                     qs.append(r.q)
             if len(qs) < 3:
                 found = Rejection(Reason.NO_IK, f"{receiver} hand's approach")
@@ -242,7 +236,7 @@ class Handover(Behaviour):
         checks = [(approach, q_pre, q_contact, "approach"), (giver_leaves, member.q_contact, member.q_after, "giver's retreat"),
                   (receiver_leaves, q_contact, q_after, "retreat")]
         for checker, a, b, what in checks:
-            ok = all(checker.valid(a + (b - a) * t) for t in np.linspace(0.0, 1.0, 9))
+            ok = all(checker.valid(q) for q in phases.straight(a, b))
             budget.spend(checks=checker.checks)
             if not ok:
                 return Rejection(Reason.IN_COLLISION, f"{receiver} hand's {what}" if what != "giver's retreat" else what)
@@ -286,7 +280,7 @@ class Handover(Behaviour):
         return w.with_object(obj, member.T_receiver_after @ member.T_site_object)
 
     def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
-        obj, receiver = objects[0], other_arm(sim.scene, arm)
+        obj, receiver = objects[0], bimanual.other_arm(sim.scene, arm)
         sim.forward()
         if not sim.holds(receiver, obj):
             return Outcome.failed(Reason.NOT_GRASPED, f"{receiver} hand does not hold {obj} after the hand-over", obj)
