@@ -232,9 +232,10 @@ def test_spawn_without_a_display_says_so_keeps_the_report_and_exits_normally(tmp
     assert time.monotonic() - start < 60  # the run's own time: no wait for a viewer, no flush without a deadline
 
 
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes in a read-only folder: the case cannot arise")
 def test_fmt_in_a_read_only_folder_formats_the_file_in_place(tmp_path):
-    """The folder takes no new file (for a user other than root): the temporary copy goes to the system's temporary
-    folder and the file, writable itself, is rewritten in place."""
+    """The folder takes no new file: the temporary copy goes to the system's temporary folder and the file,
+    writable itself, is rewritten in place."""
     folder = tmp_path / "ro"
     folder.mkdir()
     f = folder / "a.task"
