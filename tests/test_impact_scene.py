@@ -160,7 +160,7 @@ class _TestHand:
         mujoco.mju_mat2Quat(q, T[:3, :3].flatten())
         d.qpos[self.qadr + 3 : self.qadr + 7] = q
         d.qvel[self.vadr : self.vadr + 6] = 0.0
-        mujoco.mj_forward(self.sim.model, d)
+        self.sim.forward()
 
     def hold(self, T: np.ndarray, seconds: float) -> None:
         d = self.sim.data

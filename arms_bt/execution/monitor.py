@@ -74,10 +74,8 @@ class Monitor:
         self._movable = np.array([obj.qpos_adr is not None for obj in scene.objects.values()] + [False])  # [-1]: none
         self._latching = np.array([int(w) for w in _LATCHING])
         self._warning_number = sim.data.warning.number  # a view of MuJoCo's warning counters (read in place)
-        self._latch_mask = np.zeros(len(self._warning_number), dtype=self._warning_number.dtype)
-        self._latch_mask[self._latching] = 1
         self._warnings = self._warning_counts()
-        self._warning_sum = int(self._warnings.sum())
+        self._warning_bytes = self._warning_number.tobytes()  # every counter as last read: unchanged bytes, no new warning
         self.arm: str | None = None
         self.watch = Watch()
         self.latched: Rejection | None = None
@@ -87,6 +85,8 @@ class Monitor:
         self._tables: dict[tuple[str, Watch], tuple[slice | NDArray[np.int64], NDArray[np.bool_], NDArray[np.bool_],
                                                     NDArray[np.bool_] | None]] = {}  # per (arm, Watch), built once
         self._q: slice | NDArray[np.int64] = np.zeros(0, dtype=int)
+        self._kept: tuple[tuple[str, str], ...] = ()
+        self._held_ok: tuple[tuple[str, str], ...] | None = None
 
     def _warning_counts(self) -> NDArray[np.int64]:
         return np.asarray(self._warning_number)[self._latching].copy()
@@ -99,6 +99,8 @@ class Monitor:
             tables = self._tables[arm, watch] = self._phase_tables(arm, watch)
         self._q, self._mine, self._foreign, self._bad = tables
         self._clear = None  # the contact pairs last found clear in this phase (the same pairs are clear again)
+        self._kept = tuple((hand, obj) for hand in (arm, *watch.also) for obj in watch.keeps)  # what must stay held, in order
+        self._held_ok: tuple[tuple[str, str], ...] | None = None  # the last tactile reading that held all of it
         self._slip_from = {}
         if watch.slip and self.estimator is not None:
             for obj in watch.keeps:
@@ -139,8 +141,9 @@ class Monitor:
 
     def check(self, q_cmd: NDArray[np.float64] | None = None) -> Rejection | None:
         """The first violation now of the current phase's expectations, or None."""
-        if self.latched is None and int(self._warning_number.dot(self._latch_mask)) != self._warning_sum:
-            counts = self._warning_counts()  # the counters only grow: a changed sum is a new latching warning
+        if self.latched is None and self._warning_number.tobytes() != self._warning_bytes:
+            self._warning_bytes = self._warning_number.tobytes()  # some counter grew: was it one that latches?
+            counts = self._warning_counts()
             which = [w.name for w, a, b in zip(_LATCHING, counts, self._warnings) if a != b]
             if which:
                 self.latched = Rejection(Reason.UNSTABLE, ", ".join(which))
@@ -148,20 +151,21 @@ class Monitor:
             return self.latched
         if not self.enabled or self.arm is None:
             return None
-        if self.watch.keeps:
+        if self._kept:
             held = self.sim.held()  # both pads on the object: the tactile Gr that the estimator reads too
-            for hand in (self.arm, *self.watch.also):
-                lost = next((obj for obj in self.watch.keeps if (hand, obj) not in held), None)
+            if held is not self._held_ok:  # the reading changed since it last had every kept object in its hands
+                lost = next(((hand, obj) for hand, obj in self._kept if (hand, obj) not in held), None)
                 if lost is not None:
-                    return Rejection(Reason.LOST_GRASP, lost if hand == self.arm else f"{lost} (out of the {hand} hand)")
+                    hand, obj = lost
+                    return Rejection(Reason.LOST_GRASP, obj if hand == self.arm else f"{obj} (out of the {hand} hand)")
+                self._held_ok = held
         if self._slip_from:
             slipped = self._slipped()
             if slipped is not None:
                 return slipped
         d = self.sim.data
         if self._bad is not None and d.ncon:
-            pairs = d.contact.geom[: d.ncon]
-            key = pairs.tobytes()
+            pairs, key = self.sim.contact_pairs()
             if key != self._clear:
                 bad = self._bad[pairs[:, 0], pairs[:, 1]]
                 if bad.any():

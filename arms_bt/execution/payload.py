@@ -42,9 +42,10 @@ class PayloadCompensation:
 
     def __call__(self, sim: Simulation) -> None:
         model, data = sim.model, sim.data
-        held = dict(sim.held())  # arm -> object (the first it holds)
-        if not held and not self.held and len(self._cleared) == len(self.scene.arms):
+        reading = sim.held()
+        if not reading and not self.held and len(self._cleared) == len(self.scene.arms):
             return  # no hand holds anything, and every arm's forces are zero already
+        held = dict(reading)  # arm -> object
         for arm in self.scene.arms:
             dofs = self._dofs[arm]
             name = held.get(arm)

@@ -183,7 +183,7 @@ class Perturber:
                 mujoco.mju_axisAngle2Quat(turn, np.array([0.0, 0.0, 1.0]), math.radians(p.values[0]))
                 mujoco.mju_mulQuat(d.qpos[a + 3 : a + 7], turn, d.qpos[a + 3 : a + 7].copy())
             d.qvel[obj.dof_adr : obj.dof_adr + 6] = 0.0
-            mujoco.mj_forward(m, d)
+            sim.forward()
         else:
             if sim.model is scene.model:  # never change the scene's shared model: this run gets its own copy
                 sim.model = m = copy.copy(m)

@@ -31,6 +31,7 @@ class Simulation:
         self.data = mujoco.MjData(self.model)
         self.seed = seed
         self.steps = 0
+        self.generation = 0  # +1 whenever MuJoCo recomputes the contacts (step, forward): readings of them are cached on it
         self.observers: list[Callable[[mujoco.MjData], None]] = []  # called after every step() (a recorder)
         self.payload = PayloadCompensation(scene)  # the arm controllers' feed-forward for what the hands hold
         self._pace: tuple[float, float] | None = None  # (sim time, wall time) at which real-time pacing began
@@ -86,6 +87,7 @@ class Simulation:
         else:
             mujoco.mj_step(self.model, self.data, nstep=n)
         self.steps += n
+        self.generation += 1
         for observe in self.observers:
             observe(self.data)
         if self._pace is not None:
@@ -94,8 +96,9 @@ class Simulation:
                 time.sleep(ahead)
 
     def forward(self) -> None:
-        """Recompute positions and contacts of the current state without stepping."""
+        """Recompute positions and contacts of the current state without stepping (write qpos, then call this)."""
         mujoco.mj_forward(self.model, self.data)
+        self.generation += 1
 
     def run(self, seconds: float) -> None:
         self.step(max(1, int(round(seconds / self.model.opt.timestep))))
@@ -162,42 +165,52 @@ class Simulation:
             if hits:
                 self._pad_code[a, b] = len(self._pad_hits)
                 self._pad_hits.append(hits)
+        self._pairs_at = -1  # the generation that the contact pairs below were read in
+        self._pairs: NDArray[np.int32] = np.zeros((0, 2), dtype=np.int32)
+        self._pairs_key = b""
         self._held_key: bytes | None = None  # the contact pairs that the cached reading below was made from
-        self._held: list[tuple[str, str]] = []
+        self._held: tuple[tuple[str, str], ...] = ()
 
-    def held(self) -> list[tuple[str, str]]:
+    def contact_pairs(self) -> tuple[NDArray[np.int32], bytes]:
+        """The geom pairs (ncon, 2) of MuJoCo's contacts now and their bytes (the same bytes: the same pairs).
+
+        Read once per physics update however many readers ask (the payload controller before a slice of
+        physics, the monitor and the estimator after the one before): the contacts change only when MuJoCo
+        recomputes them, in ``step`` or ``forward``.
+        """
+        if self._pairs_at != self.generation:
+            n = self.data.ncon
+            self._pairs = self.data.contact.geom[:n] if n else self._pairs[:0]
+            self._pairs_key = self._pairs.tobytes()
+            self._pairs_at = self.generation
+        return self._pairs, self._pairs_key
+
+    def held(self) -> tuple[tuple[str, str], ...]:
         """(arm, movable object) for every hand that holds one by touch (both pads on it), arms in the scene's order.
 
         The same reading as ``holds`` for every pair, in one table look-up over the contacts; it depends only on
-        which geoms touch, so it is cached on the contact pairs (the payload controller before a slice of physics
-        and the monitor after the one before read the same contacts).
+        which geoms touch, so it is cached on the contact pairs.
         """
-        n = self.data.ncon
-        if not n:
-            return []
-        pairs = self.data.contact.geom[:n]
-        key = pairs.tobytes()
+        pairs, key = self.contact_pairs()
         if key == self._held_key:
-            return list(self._held)
+            return self._held
+        out: tuple[tuple[str, str], ...] = ()
         codes = self._pad_code[pairs[:, 0], pairs[:, 1]]
-        out: list[tuple[str, str]] = []
         if codes.any():  # some finger pad touches a movable object
             touched: dict[tuple[int, int], int] = {}  # (arm index, object index) -> bits of the pads that touch it
             for code in set(codes[codes > 0].tolist()):
                 for arm, bit, k in self._pad_hits[code]:
                     touched[arm, k] = touched.get((arm, k), 0) | bit
-            out = [(self._arm_names[i], self._movable[k]) for (i, k), bits in sorted(touched.items()) if bits == self._all_pads[i]]
+            out = tuple((self._arm_names[i], self._movable[k]) for (i, k), bits in sorted(touched.items())
+                        if bits == self._all_pads[i])
         self._held_key, self._held = key, out
-        return list(out)
+        return out
 
     def touching(self, geoms_a: frozenset[int], geoms_b: frozenset[int]) -> set[int]:
         """Geoms of ``geoms_a`` in contact with any geom of ``geoms_b``."""
-        n = self.data.ncon
-        if not n:
-            return set()
-        pairs = self.data.contact.geom[:n]  # (ncon, 2), one vectorised read instead of a Python loop over contacts
-        return {int(a) for a, b in pairs.tolist() if a in geoms_a and b in geoms_b} | {
-            int(b) for a, b in pairs.tolist() if b in geoms_a and a in geoms_b}
+        pairs = self.contact_pairs()[0].tolist()  # (ncon, 2), one vectorised read instead of a Python loop over contacts
+        return {int(a) for a, b in pairs if a in geoms_a and b in geoms_b} | {
+            int(b) for a, b in pairs if b in geoms_a and a in geoms_b}
 
     def aabb(self, name: str) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """World axis-aligned bounds (lo, hi) of an object's geoms, shape (3,) each."""

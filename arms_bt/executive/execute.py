@@ -300,22 +300,26 @@ def tick_to_end(root: py_trees.behaviour.Behaviour, executor: Executor, max_tick
             node.on_event = executor.node_event
     if executor.perturber is not None:
         executor.perturber.started()
+    # The tree is not rebuilt while it runs (re-verification re-plans inside it), so its nodes and their paths
+    # are listed once: the status log after each tick walks that list, not py_trees' recursive iterate().
+    nodes = [(node, node_path(node)) for node in root.iterate()]
     last: dict[str, Status] = {}
-    ids: dict[py_trees.behaviour.Behaviour, str] = {}  # each node's path, computed once (it is read after every tick)
 
-    def record(t: py_trees.trees.BehaviourTree) -> None:
-        for node in t.root.iterate():
-            node_id = ids.get(node)
-            if node_id is None:
-                node_id = ids[node] = node_path(node)
-            if last.get(node_id) != node.status:
-                last[node_id] = node.status
-                if node.status != Status.INVALID:
-                    executor.log(node_id, f"{node.status.value}" + (f": {node.feedback_message}" if node.feedback_message else ""))
+    def record() -> None:
+        for node, node_id in nodes:
+            status = node.status
+            if last.get(node_id) is not status:
+                last[node_id] = status
+                if status != Status.INVALID:
+                    executor.log(node_id, f"{status.value}" + (f": {node.feedback_message}" if node.feedback_message else ""))
 
     try:
         for _ in range(max_ticks):
-            tree.tick(post_tick_handler=record)
+            # BehaviourTree.tick() with no visitors or handlers is this tick plus a visitor pass over every node
+            # that does nothing (a tenth of the executive's own time at 10 ticks per simulated second)
+            for _node in root.tick():
+                pass
+            record()
             if root.status in (Status.SUCCESS, Status.FAILURE):
                 break
     except BaseException:  # an interrupt (SIGINT, SIGTERM) or a bug: stop the tree, then let it through

@@ -157,10 +157,13 @@ class PhysicalWorld:
         stride = max(1, int(round(every * traj.dt / self.sim.model.opt.timestep)))
         per_tick = max(1, STEPS_PER_TICK // stride)
         samples = traj.q[::every]
+        sim, ctrl, check = self.sim, info.ctrl_adr, self.monitor.check  # the servo loop: read once, not per update
         for k, q in enumerate(samples):
-            d.ctrl[info.ctrl_adr] = q
-            self.sim.step(stride)
-            self.check(q)
+            d.ctrl[ctrl] = q
+            sim.step(stride)
+            rejection = check(q)
+            if rejection is not None:
+                raise MotionStopped(rejection, sim.time)
             if k % per_tick == per_tick - 1:
                 yield
         d.ctrl[info.ctrl_adr] = traj.q[-1]
