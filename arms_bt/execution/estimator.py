@@ -152,7 +152,7 @@ class _InHand:
 
     def mean(self) -> np.ndarray:
         if self._mean is None:
-            self._mean = from_quat(self.position, self.quat / np.linalg.norm(self.quat))
+            self._mean = from_quat(self.position, self.quat / math.sqrt(float(self.quat.dot(self.quat))))  # np.linalg.norm's sum
         return self._mean.copy()
 
     def jumped(self, T: np.ndarray, noise: float) -> bool:

@@ -38,6 +38,7 @@ __all__ = ["TRACKING_BOUND", "Monitor", "MotionStopped"]
 TRACKING_BOUND = 0.25  # [rad] commanded sample minus measured joint value, beyond which the arm is not following
 SLIP_BOUND = 0.01  # [m] an object watched for slip may move this far in the hand (beyond the estimate's noise)
 SLIP_ANGLE_BOUND = 0.1  # [rad] and turn this far
+_largest = np.maximum.reduce  # ndarray.max() without its Python wrapper (a check runs at every servo update)
 _LATCHING = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQACC,
              mujoco.mjtWarning.mjWARN_CONTACTFULL, mujoco.mjtWarning.mjWARN_CNSTRFULL)
 
@@ -176,7 +177,7 @@ class Monitor:
                 self._clear = key
         if q_cmd is not None:
             err = np.abs(d.qpos[self._q] - q_cmd)
-            if err.max() > TRACKING_BOUND:
+            if _largest(err) > TRACKING_BOUND:
                 j = int(np.argmax(err))
                 return Rejection(Reason.TRACKING, f"joint {j + 1} {err[j]:.2f} rad behind")
         return None

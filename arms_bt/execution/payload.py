@@ -39,27 +39,34 @@ class PayloadCompensation:
         self._weight = {name: -m.body_subtreemass[root] * self._gravity for name, root in self._root.items()}
         self.held: dict[str, str] = {}  # arm -> the object it compensates for now
         self._cleared: set[str] = set()  # arms whose applied forces this controller has set to zero since they last held
+        self._reading: tuple[tuple[str, str], ...] | None = None  # the tactile reading that the plan below was made for
+        self._plan: list[tuple[slice | np.ndarray, np.ndarray, int, int, np.ndarray]] = []  # (dofs, dof_adr, root, hand, weight)
 
     def __call__(self, sim: Simulation) -> None:
-        model, data = sim.model, sim.data
         reading = sim.held()
-        if not reading and not self.held and len(self._cleared) == len(self.scene.arms):
-            return  # no hand holds anything, and every arm's forces are zero already
+        if reading is not self._reading:  # what the hands hold changed (or was read afresh): which arms compensate what
+            self._replan(sim, reading)
+        model, data = sim.model, sim.data
+        for dofs, adr, root, hand, weight in self._plan:
+            # the hand's Jacobian at the object's centre of mass: the object is carried by the hand, not jointed to it
+            mujoco.mj_jac(model, data, self._jac, None, data.subtree_com[root], hand)
+            # the weight [N] held up (the Jacobian's columns copied out as before, so that the product rounds the same)
+            data.qfrc_applied[dofs] = self._jac[:, adr].T @ weight
+
+    def _replan(self, sim: Simulation, reading: tuple[tuple[str, str], ...]) -> None:
         held = dict(reading)  # arm -> object
+        self._reading, self._plan = reading, []
         for arm in self.scene.arms:
             dofs = self._dofs[arm]
             name = held.get(arm)
             if name is None:
                 if self.held.pop(arm, None) is not None or arm not in self._cleared:
-                    data.qfrc_applied[dofs] = 0.0  # written once when the hand lets go, not before every slice
+                    sim.data.qfrc_applied[dofs] = 0.0  # written once when the hand lets go, not before every slice
                     self._cleared.add(arm)
                 continue
             self._cleared.discard(arm)
-            # the hand's Jacobian at the object's centre of mass: the object is carried by the hand, not jointed to it
-            mujoco.mj_jac(model, data, self._jac, None, data.subtree_com[self._root[name]], self._hand[arm])
-            # the weight [N] held up (the Jacobian's columns copied out as before, so that the product rounds the same)
-            data.qfrc_applied[dofs] = self._jac[:, self.scene.arms[arm].dof_adr].T @ self._weight[name]
             self.held[arm] = name
+            self._plan.append((dofs, self.scene.arms[arm].dof_adr, self._root[name], self._hand[arm], self._weight[name]))
 
 
 def _as_slice(adr: np.ndarray) -> slice | np.ndarray:

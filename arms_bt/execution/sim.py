@@ -27,7 +27,8 @@ class Simulation:
         self.scene = scene
         self.mechanisms = Mechanisms(scene.model)
         # A scene with mechanisms gets a private MjModel: engaging a socket writes an equality's offset.
-        self.model = copy.copy(scene.model) if self.mechanisms else scene.model
+        self._mechanised = bool(self.mechanisms)  # (read before every slice of physics: Mechanisms.__bool__ once)
+        self.model = copy.copy(scene.model) if self._mechanised else scene.model
         self.data = mujoco.MjData(self.model)
         self.seed = seed
         self.steps = 0
@@ -80,7 +81,7 @@ class Simulation:
 
     def step(self, n: int = 1) -> None:
         self.payload(self)
-        if self.mechanisms:
+        if self._mechanised:
             for _ in range(n):
                 self.mechanisms.step(self.model, self.data)
                 mujoco.mj_step(self.model, self.data)

@@ -119,6 +119,7 @@ class Recorder:
         nb = len(self._bodies)
         self._sent_pos, self._sent_quat = np.zeros((nb, 3)), np.zeros((nb, 4))  # each body's last pose sent
         self._has_sent = np.zeros(nb, dtype=bool)
+        self._offsets: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray, int]] = {}
         self._paths = {b: self._body_path(b) for b in self._bodies}
         self._fields = [tuple(pa.field(f"/{self._paths[b]}:{comp}", pa.list_(pa.list_(pa.field("item", pa.float32(), False), width)),
                                   metadata={"rerun:kind": "data", "rerun:entity_path": f"/{self._paths[b]}",
@@ -223,7 +224,7 @@ class Recorder:
         if data.time + 1e-9 < self._next_sample:
             return
         self._next_sample = data.time + SAMPLE_PERIOD
-        self._samples.append((float(data.time), data.xpos[self._bodies].copy(), data.xquat[self._bodies].copy()))
+        self._samples.append((float(data.time), data.xpos[self._bodies], data.xquat[self._bodies]))  # (indexing copies)
         if data.time + 1e-9 >= self._next_flush:
             self._next_flush = data.time + FLUSH_PERIOD
             if self._spawned:
@@ -234,65 +235,74 @@ class Recorder:
                     self._flush_file()
 
     def flush(self) -> None:
-        """Send what was buffered since the last flush: the moving bodies' poses and the tree's status changes."""
+        """Send what was buffered since the last flush: the moving bodies' poses and the tree's status changes, in one
+        record batch (rerun's conversion of a batch costs far more than its rows: one call per flush, not two)."""
         if self.write_problem is not None:  # the file is closed: what follows is dropped
             self._samples, self._events = [], []
-        self._flush_events()
         samples, self._samples = self._samples, []
-        if not samples:
+        events, self._events = self._events, []
+        moving = np.zeros(0, dtype=np.int64)
+        if samples:
+            times = np.array([t for t, _, _ in samples])
+            pos, quat = np.array([p for _, p, _ in samples]), np.array([q for _, _, q in samples])  # (samples, bodies, 3 or 4)
+            moving = self._moving(pos, quat)
+        if not len(moving) and not events:
             return
-        times = np.array([t for t, _, _ in samples])
-        pos, quat = np.array([p for _, p, _ in samples]), np.array([q for _, _, q in samples])  # (samples, bodies, 3 or 4)
+        n, k = len(samples) if len(moving) else 0, len(events)
+        fields, columns = [_INDEX_FIELD], [pa.array(np.concatenate([  # the poses' times as rr.TimeColumn converts them
+            (times[:n] * 1e9).astype("timedelta64[ns]") if n else np.zeros(0, dtype="timedelta64[ns]"), _duration(events)]),
+            pa.duration("ns"))]
+        if n:
+            # every moving body's poses in one list column per component (body-major, then k empty rows for the
+            # events); each body's column is a slice of it: one Arrow construction per component, not per body
+            offsets, valid, rows = self._pose_offsets(n, k, len(moving))
+            flat = (np.ascontiguousarray(pos[:, moving].transpose(1, 0, 2), dtype=np.float32).reshape(-1),
+                    np.ascontiguousarray(quat[:, moving][:, :, [1, 2, 3, 0]].transpose(1, 0, 2), dtype=np.float32).reshape(-1))  # xyzw
+            whole = [_lists(f.type, offsets, pa.FixedSizeListArray.from_arrays(pa.array(values), type=f.type.value_type), valid)
+                     for values, f in zip(flat, self._fields[0])]
+            for j, b in enumerate(moving):
+                for field, column in zip(self._fields[b], whole):
+                    fields.append(field)
+                    columns.append(column.slice(j * rows, rows))
+        if k:
+            # the events' rows follow the poses': n null rows first in each of their columns
+            event_rows = np.concatenate([np.zeros(n, dtype=np.int32), np.arange(k + 1, dtype=np.int32)])
+            an_event = np.arange(n + k) >= n
+            fields += _LOG_FIELDS
+            columns += [_lists(f.type, event_rows, pa.array([e[i] for e in events], pa.utf8()), an_event)
+                        for i, f in ((1, _LOG_FIELDS[0]), (2, _LOG_FIELDS[1]))]
+            coloured = [e[3] for e in events]
+            if any(c is not None for c in coloured):
+                nodes = np.cumsum([0] * (n + 1) + [len(c) if c is not None else 0 for c in coloured], dtype=np.int32)
+                fields += _GRAPH_FIELDS
+                columns.append(_lists(_GRAPH_FIELDS[0].type, nodes,
+                                      pa.array(np.array([x for c in coloured if c is not None for x in c], dtype=np.uint32)),
+                                      np.array([False] * n + [c is not None for c in coloured])))
+        self.rec.send_record_batch(pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields)))
+
+    def _moving(self, pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
+        """The bodies to send: every one but those that have not moved since they were last sent (the table, a
+        resting arm), whose poses hold; their last sent poses noted."""
         p0, q0 = pos[0], quat[0]
         still = (np.abs(pos - p0).max(axis=(0, 2)) < STILL) & (np.abs(quat - q0).max(axis=(0, 2)) < STILL)
         unchanged = (self._has_sent & (np.abs(self._sent_pos - p0).max(axis=1) < STILL)
                      & (np.abs(self._sent_quat - q0).max(axis=1) < STILL))
-        send = ~(still & unchanged)  # a body that has not moved since it was last sent (the table, a resting arm): its pose holds
-        if not send.any():
-            return
+        send = ~(still & unchanged)
         self._sent_pos[send] = np.where(still[:, None], p0, pos[-1])[send]
         self._sent_quat[send] = np.where(still[:, None], q0, quat[-1])[send]
         self._has_sent |= send
-        n = len(times)
-        moving = np.flatnonzero(send)
-        offsets = pa.array(np.arange(n + 1, dtype=np.int32))  # one pose per row (a list of one component)
-        # one flat float32 array per component for every moving body (body-major); each body's column slices it
-        flat = (pa.array(np.ascontiguousarray(pos[:, moving].transpose(1, 0, 2), dtype=np.float32).reshape(-1)),
-                pa.array(np.ascontiguousarray(quat[:, moving][:, :, [1, 2, 3, 0]].transpose(1, 0, 2),  # wxyz -> xyzw
-                                              dtype=np.float32).reshape(-1)))
-        fields = [pa.field(TIMELINE, pa.duration("ns"), metadata={"rerun:kind": "index", "rerun:index_name": TIMELINE})]
-        columns = [pa.array((times * 1e9).astype("timedelta64[ns]"), pa.duration("ns"))]  # as rr.TimeColumn converts
-        poses = [pa.FixedSizeListArray.from_arrays(values, type=f.type.value_type) for values, f in zip(flat, self._fields[0])]
-        for j, k in enumerate(moving):
-            for field, body_poses in zip(self._fields[k], poses):
-                columns.append(pa.ListArray.from_arrays(offsets, body_poses.slice(n * j, n), type=field.type))
-                fields.append(field)
-        self.rec.send_record_batch(pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields)))
+        return np.flatnonzero(send)
 
-    def _flush_events(self) -> None:
-        """The buffered status changes: a column of texts for ``tree/log`` and one of node colours for ``tree/graph``,
-        in one record batch when every change recoloured the graph (else the colours in a second one)."""
-        if not self._events:
-            return
-        events, self._events = self._events, []
-        index = _index_field()
-        rows = pa.array(np.arange(len(events) + 1, dtype=np.int32))
-        log = [pa.ListArray.from_arrays(rows, pa.array([e[1] for e in events], pa.utf8())),
-               pa.ListArray.from_arrays(rows, pa.array([e[2] for e in events], pa.utf8()))]
-        coloured = [e for e in events if e[3] is not None]
-        graph = []
-        if coloured:
-            nodes = pa.array(np.cumsum([0] + [len(e[3]) for e in coloured], dtype=np.int32))  # type: ignore[arg-type]
-            graph = [pa.ListArray.from_arrays(nodes, pa.array(np.array([c for e in coloured for c in e[3]],  # type: ignore[union-attr]
-                                                                       dtype=np.uint32)))]
-        if len(coloured) == len(events):
-            columns, fields = [_duration(events), *log, *graph], [index, *_LOG_FIELDS, *_GRAPH_FIELDS[: len(graph)]]
-            self.rec.send_record_batch(pa.RecordBatch.from_arrays(columns, schema=pa.schema(fields)))
-            return
-        self.rec.send_record_batch(pa.RecordBatch.from_arrays([_duration(events), *log], schema=pa.schema([index, *_LOG_FIELDS])))
-        if graph:
-            self.rec.send_record_batch(pa.RecordBatch.from_arrays([_duration(coloured), *graph],
-                                                                  schema=pa.schema([index, *_GRAPH_FIELDS])))
+    def _pose_offsets(self, n: int, k: int, bodies: int) -> tuple[np.ndarray, np.ndarray, int]:
+        """The offsets of the pose columns of ``bodies`` bodies, n rows of one pose then k null rows each, which rows
+        are valid, and the rows per body (cached: a flush holds the same numbers of samples and bodies most of the time)."""
+        key = (n, k, bodies)
+        if key not in self._offsets:
+            per_body = np.concatenate([np.arange(n), np.full(k, n)])  # one pose per row, then none (null)
+            starts = (np.arange(bodies)[:, None] * n + per_body).reshape(-1)
+            valid = np.tile(np.arange(n + k) < n, bodies)
+            self._offsets[key] = (np.append(starts, bodies * n).astype(np.int32), valid, n + k)
+        return self._offsets[key]
 
     def log_tree(self, root: py_trees.behaviour.Behaviour, time: float = 0.0) -> None:
         self.rec.set_time(TIMELINE, duration=time)
@@ -388,13 +398,19 @@ def _plan_path(node: str) -> str:
     return "plan/" + "/".join(rr.escape_entity_path_part(p) for p in node.split("/"))
 
 
-def _duration(events: list[_Event]) -> pa.Array:
+def _lists(list_type: pa.DataType, offsets: np.ndarray, values: pa.Array, valid: np.ndarray) -> pa.Array:
+    """A list array on its buffers: offsets (int32, one more than rows), the values, which rows are not null.
+    (ListArray.from_arrays(mask=...) would import pyarrow.compute, some 40 ms in every process that records.)"""
+    bitmap = pa.py_buffer(np.packbits(valid, bitorder="little"))
+    return pa.Array.from_buffers(list_type, len(offsets) - 1, [bitmap, pa.py_buffer(offsets)], children=[values])
+
+
+def _duration(events: list[_Event]) -> np.ndarray:
     """The events' simulated times as rerun's set_time has them (rounded to the nanosecond)."""
-    return pa.array(np.array([round(1e9 * e[0]) for e in events], dtype="timedelta64[ns]"), pa.duration("ns"))
+    return np.array([round(1e9 * e[0]) for e in events], dtype="timedelta64[ns]")
 
 
-def _index_field() -> pa.Field:
-    return pa.field(TIMELINE, pa.duration("ns"), metadata={"rerun:kind": "index", "rerun:index_name": TIMELINE})
+_INDEX_FIELD = pa.field(TIMELINE, pa.duration("ns"), metadata={"rerun:kind": "index", "rerun:index_name": TIMELINE})
 
 
 def _data_field(entity: str, column: rr.ComponentColumn) -> pa.Field:

@@ -6,6 +6,8 @@ Quaternions are MuJoCo's (w, x, y, z).
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
@@ -57,10 +59,11 @@ def translation(x: float, y: float, z: float) -> Mat4:
 def angle_between(Ta: Mat4, Tb: Mat4) -> float:
     """Rotation angle [rad] between the orientations of two transforms."""
     R = Ta[:3, :3].T @ Tb[:3, :3]
-    c = (np.trace(R) - 1.0) / 2.0
-    return float(np.arccos(np.clip(c, -1.0, 1.0)))
+    c = (float(R[0, 0] + R[1, 1] + R[2, 2]) - 1.0) / 2.0  # the trace, summed in np.trace's order; scalars in math
+    return math.acos(min(1.0, max(-1.0, c)))  # (NumPy's scalar calls cost microseconds: the monitor reads this per look)
 
 
 def distance(Ta: Mat4, Tb: Mat4) -> float:
     """Translation distance [m] between two transforms."""
-    return float(np.linalg.norm(Ta[:3, 3] - Tb[:3, 3]))
+    v = Ta[:3, 3] - Tb[:3, 3]
+    return math.sqrt(float(v.dot(v)))  # as np.linalg.norm computes it
