@@ -292,7 +292,7 @@ def grasp_and_lift(scene: SceneModel, seed: int) -> tuple[Simulation, np.ndarray
     assert q_pre is not None
     d.qpos[arm.qpos_adr] = q_pre  # start from the pre-grasp (the planner's job is not under test)
     d.ctrl[arm.ctrl_adr] = q_pre
-    mujoco.mj_forward(scene.model, d)
+    sim.forward()
     sim.run(0.3)
 
     q = q_pre
@@ -487,7 +487,7 @@ def test_the_left_hand_pinches_the_freed_nut_and_lifts_it(scene):
     q = ik.solve(above(0.1), q, qpos=d.qpos).q
     d.qpos[arm.qpos_adr] = q  # start above the nut (the planner's part is not under test)
     d.ctrl[arm.ctrl_adr] = q
-    mujoco.mj_forward(scene.model, d)
+    sim.forward()
     for h in np.linspace(0.1, 0.0, 6)[1:]:
         q = ik.solve(above(float(h)), q, qpos=d.qpos).q
         _move(sim, "left", q, 0.2)
