@@ -33,13 +33,15 @@ from arms_bt.manipulation.behaviour import Outcome, lift
 from arms_bt.manipulation.phases import ArmMotion, HandAction, Watch
 from arms_bt.reasons import Reason
 from arms_bt.scene.model import GRIP_OPEN
+from arms_bt.world.pose import translation
 from arms_bt.world.state import drift
 
 if TYPE_CHECKING:
     from arms_bt.execution.perturb import Perturber
 
 MAX_REENTRIES = 2  # re-entries into one linked group before it fails (and the enclosing choose falls back)
-CLEAR_LIFT = 0.05  # [m] the hand is lifted this far before a new approach
+CLEAR_BACK = 0.05  # [m] before a new approach the hand backs out this far along its approach axis,
+CLEAR_LIFT = 0.05  # [m] then is lifted this far
 SETTLE_LIMIT = 2.0  # [s] longest wait for dropped objects to come to rest
 AT_REST = 0.01  # [m/s]
 
@@ -157,10 +159,14 @@ class Executor:
         self.cleared_at = sim.time
         self.log(node, f"recovering: opening the {arm} hand and lifting it clear")
         yield from world.perform(HandAction(arm, "grip", GRIP_OPEN, 0.4, Watch(touches=None)))
-        q_now = world.joint_values(arm)
-        up = world.resolve(arm, [lift(sim.site_pose(arm), CLEAR_LIFT)], q_now)
-        if up is not None:
-            yield from world.perform(ArmMotion.between(arm, q_now, up[0], touches=None))
+        # back out along the hand's approach axis (the site's -z, as a pre-pose lies from its contact), then up:
+        # a hand beside a standing tool is not clear of it by lifting alone
+        q_now, T = world.joint_values(arm), sim.site_pose(arm)
+        back = T @ translation(0.0, 0.0, -CLEAR_BACK)
+        legs = world.resolve(arm, [back, lift(back, CLEAR_LIFT)], q_now) or world.resolve(arm, [lift(T, CLEAR_LIFT)], q_now)
+        for q in legs or ():
+            yield from world.perform(ArmMotion.between(arm, q_now, q, touches=None))
+            q_now = q
         t_end = sim.time + SETTLE_LIMIT
         movable = [n for n, o in sim.scene.objects.items() if o.qpos_adr is not None]
         while sim.time < t_end and any(sim.object_speed(n) > AT_REST for n in movable):
