@@ -101,7 +101,7 @@ class Monitor:
         self._q, self._mine, self._foreign, self._bad = tables
         self._clear = None  # the contact pairs last found clear in this phase (the same pairs are clear again)
         self._kept = tuple((hand, obj) for hand in (arm, *watch.also) for obj in watch.keeps)  # what must stay held, in order
-        self._held_ok: tuple[tuple[str, str], ...] | None = None  # the last tactile reading that held all of it
+        self._held_ok = None  # the last tactile reading that held all of it
         self._slip_from = {}
         if watch.slip and self.estimator is not None:
             for obj in watch.keeps:
