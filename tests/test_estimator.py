@@ -28,3 +28,16 @@ def test_zero_noise_reads_the_simulation(scene):
     r = scene.declaration.seed_ranges["block"]
     x, y = w.objects["block"][:2, 3]
     assert r.x[0] - 0.01 <= x <= r.x[1] + 0.01 and r.y[0] - 0.01 <= y <= r.y[1] + 0.01
+
+
+def test_contact_readings_are_read_again_after_each_physics_update(scene):
+    """Simulation caches its contact pairs and Gr per physics update (step or forward): a state written by hand and
+    recomputed through forward() is read afresh; the same state asked twice gives the same reading object."""
+    sim = Simulation(scene, 0)
+    assert sim.held() == () and sim.held() is sim.held()
+    pairs, key = sim.contact_pairs()
+    block = scene.objects["block"]
+    sim.data.qpos[block.qpos_adr + 2] += 0.2  # lifted off the table: its contacts with the table are gone
+    assert sim.contact_pairs()[1] == key  # not recomputed by MuJoCo yet, so not read again
+    sim.forward()
+    assert sim.contact_pairs()[1] != key and len(sim.contact_pairs()[0]) < len(pairs)

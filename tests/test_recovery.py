@@ -154,3 +154,18 @@ def test_a_driver_pushed_along_its_grip_mid_turn_is_a_slip_in_the_hand():
     assert 0.0 < slipped[-1]["time"] - r.perturbations[0]["time"] < 0.2
     assert not _events(session, "lost grasp of impact")
 
+
+
+def test_a_hand_stopped_beside_the_standing_driver_backs_out_before_the_new_approach():
+    """Seed 38 at 10 mm: the transit to the driver's handle ends with a finger on the driver (it stands 10 mm from where
+    W_est has it), the monitor stops it; clearing backs the hand out along its approach axis and then lifts it, so the
+    re-planned approach starts clear of the driver (lifting alone left it "in collision with impact at the start")."""
+    session = _run(ROOT / "tasks" / "remove_nut.task", 38, noise=0.01)
+    r = session.report
+    stop = _events(session, "unplanned contact: right/finger_a with impact")[0]
+    assert stop["node"].endswith("route regrasp/linked/tool_use_grasp(impact) arm right")
+    (cleared,) = _events(session, "recovering: opening the right hand, backing it out")
+    assert cleared["time"] == stop["time"]
+    retry = next(p for p in r.replans if p["time"] > stop["time"])
+    assert retry["why"] == "retry after a failure" and retry["outcome"] == "planned"
+    assert r.status == "success" and r.final_check[-1]["ok"]

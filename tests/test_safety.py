@@ -136,3 +136,4 @@ def test_the_monitor_names_an_unplanned_contact_and_allows_a_behaviours_own(veri
     finally:
         sim.data.qpos[:] = saved
         sim.forward()
+

@@ -154,10 +154,10 @@ class Executor:
         return Outcome(True, f"re-planned: {why}")  # its wall time is in the report's replans, not in the event log
 
     def _clear(self, node: str, arm: str) -> Generator[None, None, None]:
-        """Before a new approach: open the hand, lift it clear, and let what it dropped come to rest."""
+        """Before a new approach: open the hand, back it out and lift it clear, and let what it dropped come to rest."""
         sim, world = self.world.sim, self.world
         self.cleared_at = sim.time
-        self.log(node, f"recovering: opening the {arm} hand and lifting it clear")
+        self.log(node, f"recovering: opening the {arm} hand, backing it out and lifting it clear")
         yield from world.perform(HandAction(arm, "grip", GRIP_OPEN, 0.4, Watch(touches=None)))
         # back out along the hand's approach axis (the site's -z, as a pre-pose lies from its contact), then up:
         # a hand beside a standing tool is not clear of it by lifting alone
