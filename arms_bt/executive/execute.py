@@ -42,6 +42,7 @@ if TYPE_CHECKING:
 MAX_REENTRIES = 2  # re-entries into one linked group before it fails (and the enclosing choose falls back)
 CLEAR_BACK = 0.05  # [m] before a new approach the hand backs out this far along its approach axis,
 CLEAR_LIFT = 0.05  # [m] then is lifted this far
+UPWARD = 0.7  # (unless that axis points up: its vertical part over this, as a grasp from above has it)
 SETTLE_LIMIT = 2.0  # [s] longest wait for dropped objects to come to rest
 AT_REST = 0.01  # [m/s]
 
@@ -159,11 +160,12 @@ class Executor:
         self.cleared_at = sim.time
         self.log(node, f"recovering: opening the {arm} hand, backing it out and lifting it clear")
         yield from world.perform(HandAction(arm, "grip", GRIP_OPEN, 0.4, Watch(touches=None)))
-        # back out along the hand's approach axis (the site's -z, as a pre-pose lies from its contact), then up:
-        # a hand beside a standing tool is not clear of it by lifting alone
+        # back out along the hand's approach axis (the site's -z, as a pre-pose lies from its contact), then up
+        # unless backing out was up already: a hand beside a standing tool is not clear of it by lifting alone
         q_now, T = world.joint_values(arm), sim.site_pose(arm)
         back = T @ translation(0.0, 0.0, -CLEAR_BACK)
-        legs = world.resolve(arm, [back, lift(back, CLEAR_LIFT)], q_now) or world.resolve(arm, [lift(T, CLEAR_LIFT)], q_now)
+        targets = [back] if -T[2, 2] > UPWARD else [back, lift(back, CLEAR_LIFT)]
+        legs = world.resolve(arm, targets, q_now) or world.resolve(arm, [lift(T, CLEAR_LIFT)], q_now)
         for q in legs or ():
             yield from world.perform(ArmMotion.between(arm, q_now, q, touches=None))
             q_now = q
