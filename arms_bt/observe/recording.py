@@ -100,9 +100,9 @@ class Recorder:
         self.rec.send_blueprint(blueprint())
         self._bodies: list[int] = []
         self._paths: dict[int, str] = {}
-        # (time, body positions, body quaternions) per sample: one append each, so that a signal between two
-        # statements never leaves the buffers of different lengths
-        self._samples: list[tuple[float, np.ndarray, np.ndarray]] = []
+        # the samples since the last flush, rows of preallocated buffers (times, body positions, body quaternions):
+        # a row counts once ``_n`` passes it, set after it is written, so a signal never leaves one half-written
+        self._times, self._pos, self._quat, self._n = np.zeros(0), np.zeros((0, 0, 3)), np.zeros((0, 0, 4)), 0
         self._next_sample = 0.0
         self._next_flush = FLUSH_PERIOD
         self._node_ids: list[str] = []
@@ -119,6 +119,9 @@ class Recorder:
         nb = len(self._bodies)
         self._sent_pos, self._sent_quat = np.zeros((nb, 3)), np.zeros((nb, 4))  # each body's last pose sent
         self._has_sent = np.zeros(nb, dtype=bool)
+        rows = int(FLUSH_PERIOD / SAMPLE_PERIOD) + 8  # a flush's samples (more grow the buffers)
+        self._times, self._pos, self._quat, self._n = np.zeros(rows), np.zeros((rows, nb, 3)), np.zeros((rows, nb, 4)), 0
+        self._body_index = np.array(self._bodies, dtype=np.intp)
         self._offsets: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray, int]] = {}
         self._paths = {b: self._body_path(b) for b in self._bodies}
         self._fields = [tuple(pa.field(f"/{self._paths[b]}:{comp}", pa.list_(pa.list_(pa.field("item", pa.float32(), False), width)),
@@ -224,7 +227,13 @@ class Recorder:
         if data.time + 1e-9 < self._next_sample:
             return
         self._next_sample = data.time + SAMPLE_PERIOD
-        self._samples.append((float(data.time), data.xpos[self._bodies], data.xquat[self._bodies]))  # (indexing copies)
+        i = self._n
+        if i == len(self._times):
+            self._times, self._pos, self._quat = (np.concatenate([b, np.zeros_like(b)]) for b in (self._times, self._pos, self._quat))
+        self._times[i] = data.time
+        np.take(data.xpos, self._body_index, axis=0, out=self._pos[i])
+        np.take(data.xquat, self._body_index, axis=0, out=self._quat[i])
+        self._n = i + 1
         if data.time + 1e-9 >= self._next_flush:
             self._next_flush = data.time + FLUSH_PERIOD
             if self._spawned:
@@ -238,17 +247,14 @@ class Recorder:
         """Send what was buffered since the last flush: the moving bodies' poses and the tree's status changes, in one
         record batch (rerun's conversion of a batch costs far more than its rows: one call per flush, not two)."""
         if self.write_problem is not None:  # the file is closed: what follows is dropped
-            self._samples, self._events = [], []
-        samples, self._samples = self._samples, []
+            self._n, self._events = 0, []
+        count, self._n = self._n, 0  # (the buffers' rows are read before the next sample overwrites them)
+        times, pos, quat = self._times[:count], self._pos[:count], self._quat[:count]  # (samples, bodies, 3 or 4)
         events, self._events = self._events, []
-        moving = np.zeros(0, dtype=np.int64)
-        if samples:
-            times = np.array([t for t, _, _ in samples])
-            pos, quat = np.array([p for _, p, _ in samples]), np.array([q for _, _, q in samples])  # (samples, bodies, 3 or 4)
-            moving = self._moving(pos, quat)
+        moving = self._moving(pos, quat) if count else np.zeros(0, dtype=np.int64)
         if not len(moving) and not events:
             return
-        n, k = len(samples) if len(moving) else 0, len(events)
+        n, k = count if len(moving) else 0, len(events)
         fields, columns = [_INDEX_FIELD], [pa.array(np.concatenate([  # the poses' times as rr.TimeColumn converts them
             (times[:n] * 1e9).astype("timedelta64[ns]") if n else np.zeros(0, dtype="timedelta64[ns]"), _duration(events)]),
             pa.duration("ns"))]
@@ -284,7 +290,7 @@ class Recorder:
         """The bodies to send: every one but those that have not moved since they were last sent (the table, a
         resting arm), whose poses hold; their last sent poses noted."""
         p0, q0 = pos[0], quat[0]
-        still = (np.abs(pos - p0).max(axis=(0, 2)) < STILL) & (np.abs(quat - q0).max(axis=(0, 2)) < STILL)
+        still = _within(pos, p0) & _within(quat, q0)
         unchanged = (self._has_sent & (np.abs(self._sent_pos - p0).max(axis=1) < STILL)
                      & (np.abs(self._sent_quat - q0).max(axis=1) < STILL))
         send = ~(still & unchanged)
@@ -396,6 +402,12 @@ def _listening(port: int) -> bool:
 def _plan_path(node: str) -> str:
     """``plan/<node id>`` with each part of the node's id escaped for rerun (ids hold spaces, commas)."""
     return "plan/" + "/".join(rr.escape_entity_path_part(p) for p in node.split("/"))
+
+
+def _within(values: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """Per body: every sample within STILL of the first in every component (|x - first| < STILL, computed from the
+    samples' largest and smallest values: the same comparisons, two reductions along the samples)."""
+    return (((values.max(axis=0) - first).max(axis=1) < STILL) & ((first - values.min(axis=0)).max(axis=1) < STILL))
 
 
 def _lists(list_type: pa.DataType, offsets: np.ndarray, values: pa.Array, valid: np.ndarray) -> pa.Array:
