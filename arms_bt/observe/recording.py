@@ -231,8 +231,8 @@ class Recorder:
         if i == len(self._times):
             self._times, self._pos, self._quat = (np.concatenate([b, np.zeros_like(b)]) for b in (self._times, self._pos, self._quat))
         self._times[i] = data.time
-        np.take(data.xpos, self._body_index, axis=0, out=self._pos[i])
-        np.take(data.xquat, self._body_index, axis=0, out=self._quat[i])
+        data.xpos.take(self._body_index, axis=0, out=self._pos[i])  # (the method: np.take's wrapper costs more than it)
+        data.xquat.take(self._body_index, axis=0, out=self._quat[i])
         self._n = i + 1
         if data.time + 1e-9 >= self._next_flush:
             self._next_flush = data.time + FLUSH_PERIOD
