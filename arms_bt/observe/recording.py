@@ -102,7 +102,7 @@ class Recorder:
         self._paths: dict[int, str] = {}
         # the samples since the last flush, rows of preallocated buffers (times, body positions, body quaternions):
         # a row counts once ``_n`` passes it, set after it is written, so a signal never leaves one half-written
-        self._times, self._pos, self._quat, self._n = np.zeros(0), np.zeros((0, 0, 3)), np.zeros((0, 0, 4)), 0
+        self._allocate(0)
         self._next_sample = 0.0
         self._next_flush = FLUSH_PERIOD
         self._node_ids: list[str] = []
@@ -119,9 +119,7 @@ class Recorder:
         nb = len(self._bodies)
         self._sent_pos, self._sent_quat = np.zeros((nb, 3)), np.zeros((nb, 4))  # each body's last pose sent
         self._has_sent = np.zeros(nb, dtype=bool)
-        rows = int(FLUSH_PERIOD / SAMPLE_PERIOD) + 8  # a flush's samples (more grow the buffers)
-        self._times, self._pos, self._quat, self._n = np.zeros(rows), np.zeros((rows, nb, 3)), np.zeros((rows, nb, 4)), 0
-        self._body_index = np.array(self._bodies, dtype=np.intp)
+        self._allocate(nb)
         self._offsets: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray, int]] = {}
         self._paths = {b: self._body_path(b) for b in self._bodies}
         self._fields = [tuple(pa.field(f"/{self._paths[b]}:{comp}", pa.list_(pa.list_(pa.field("item", pa.float32(), False), width)),
@@ -130,6 +128,12 @@ class Recorder:
                                             "rerun:component": comp, "rerun:component_type": ctype})
                          for comp, ctype, width in _TRANSFORM_COLUMNS) for b in self._bodies]
         self._log_shapes()
+
+    def _allocate(self, bodies: int) -> None:
+        """Empty sample buffers for a second's samples of ``bodies`` bodies (more grow them)."""
+        rows = int(FLUSH_PERIOD / SAMPLE_PERIOD) + 8
+        self._times, self._pos, self._quat, self._n = np.zeros(rows), np.zeros((rows, bodies, 3)), np.zeros((rows, bodies, 4)), 0
+        self._body_index = np.array(self._bodies, dtype=np.intp)
 
     def _viewer_gone(self, why: str) -> None:
         if self.viewer_problem is None:
