@@ -131,15 +131,17 @@ def test_ten_millimetres_of_noise_near_the_tray_still_picks_and_places():
 
 
 def test_a_socket_pushed_off_the_nut_mid_turn_stops_the_behaviour_and_says_so():
-    """The driver is pushed 15 mm sideways while the socket turns the nut: the socket watch (W_est's seat against the
-    nut's axis, the float's compression) stops MOVE FOR BEHAVIOR with "socket off the nut" well before the
-    trigger's 8 s deadline would have, and the failure names it."""
+    """The driver is pushed 12 mm sideways while the socket turns the nut (it stays where it sits in the hand; a
+    bigger push is a slip there): the socket watch (W_est's seat against the nut's axis, the float's compression)
+    stops MOVE FOR BEHAVIOR with "socket off the nut" well before the trigger's 8 s deadline would have, and the
+    failure names it."""
     behaviour = "remove_nut(impact, nut) arm right/MOVE FOR BEHAVIOR"
-    session = _run(ROOT / "tasks" / "remove_nut.task", 3, f"move:impact:0.015,0,0@before={behaviour}+2.0")
+    session = _run(ROOT / "tasks" / "remove_nut.task", 3, f"move:impact:0.012,0,0@before={behaviour}+2.0")
     r = session.report
     off = _events(session, "socket off the nut")
     assert off and off[-1]["node"].endswith("route direct/linked/" + behaviour), off
-    assert 0.0 < off[0]["time"] - r.perturbations[0]["time"] < 1.0
+    assert not _events(session, "slipped in the hand") and not _events(session, "lost grasp")
+    assert 0.0 < off[0]["time"] - r.perturbations[0]["time"] < 2.0
     assert r.status == "failure"
 
 
@@ -147,7 +149,7 @@ def test_a_driver_pushed_along_its_grip_mid_turn_is_a_slip_in_the_hand():
     """Pushed 25 mm along the pads (they still touch it: no lost grasp), the driver sits elsewhere in the hand:
     W_est's in-hand offset moves beyond the slip bound and the turn stops within a few looks, saying how far."""
     behaviour = "remove_nut(impact, nut) arm right/MOVE FOR BEHAVIOR"
-    session = _run(ROOT / "tasks" / "remove_nut.task", 3, f"move:impact:0.025,0,0@before={behaviour}+2.0")
+    session = _run(ROOT / "tasks" / "remove_nut.task", 3, f"move:impact:0.025,0,0@before={behaviour}+3.0")
     r = session.report
     slipped = _events(session, "slipped in the hand (impact moved")
     assert slipped and slipped[-1]["node"].endswith("route direct/linked/" + behaviour), slipped

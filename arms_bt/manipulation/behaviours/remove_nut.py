@@ -53,6 +53,7 @@ PRESS = 0.004  # [m] the seat is commanded this far past the nut's face: the flo
 FOLLOW_POINTS = 4  # poses along the bolt axis the follow passes (IK solved for each in verification)
 RUN_OUT = PRESS + 0.006  # [m] the follow ends this far past the thread's length: the seat lets go of the freed nut
 CORRECT_EVERY = 25  # slices of 10 steps (0.5 s) between corrections of the follow from W_est
+CORRECT_GAIN = 0.5  # share of a correction applied (an exponential average of the estimates, not the last alone)
 TRIGGER_DEADLINE = 8.0  # [s] of pressing before the behaviour gives up (9 turns take about 3.3 s)
 CLEAR_OF_TIP = 0.005  # [m] a removed nut is at least this far past the bolt's tip, along its axis
 OFF_NUT_TIME = 0.2  # [s] the float out this long, while the nut is on its thread, means the socket came off it
@@ -115,7 +116,8 @@ class SeatAndFollow:
     and the trigger finger presses. The seat is then commanded along the bolt axis by the nut's rise
     plus the float's compression beyond PRESS (read from the tool's float, as a wrist force sensor
     would read the push), so that the socket keeps pressing the nut about as hard as it seated
-    however the arm lags; the deadline is TRIGGER_DEADLINE.
+    however the arm lags; the deadline is TRIGGER_DEADLINE. Every CORRECT_EVERY slices the seat and
+    follow poses are solved again from W_est and the arm moves CORRECT_GAIN of the way to them.
     """
 
     arm: str
@@ -156,8 +158,10 @@ class SeatAndFollow:
                 world.estimator.observe()
                 socket.check(press)
                 yield
-            if k % CORRECT_EVERY == 0:  # the seat and follow poses again from W_est, from the nut as it is now
-                qs, start = self._targets(world, qs), thread.rise(sim.data)
+            if k % CORRECT_EVERY == 0:  # the seat and follow poses again from W_est, from the nut as it is now,
+                # moved CORRECT_GAIN of the way there: each estimate of the tool in the hand is off by its noise (a few
+                # mm at the socket at 10 mm of noise, more than the socket's lateral play); a running average is not
+                qs, start = qs + CORRECT_GAIN * (self._targets(world, qs) - qs), thread.rise(sim.data)
         sim.data.ctrl[info.ctrl_adr] = qs[-1]
         yield
 
