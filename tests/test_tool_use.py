@@ -151,3 +151,15 @@ def test_remove_and_stow_pinches_the_freed_nut_into_the_tray():
     assert sim.touching(sim.scene.objects["nut"].geoms, sim.scene.objects["tray"].geoms)  # read from contacts
     pinch = implementation("pinch_grasp").success(sim, "left", ("nut",))  # let go: the pinch's own test now fails
     assert not pinch.ok and pinch.rejection.reason is Reason.NOT_GRASPED
+
+
+def test_at_ten_millimetres_of_noise_the_seat_corrections_keep_the_socket_on_the_nut():
+    """Seed 13 at 10 mm: each estimate of the driver in the hand puts the socket a few mm off, more than its lateral
+    play; the seat is corrected from W_est every 0.5 s by half the way to each new solution (an average of the
+    estimates), so the socket stays on the nut and turns it off, at the latest on the retry (jumping to each estimate
+    left it on its thread both times)."""
+    session = Session(Request(TASK, None, seed=13, noise=0.01), "run")
+    session.run()
+    r = session.report
+    assert r.status == "success" and r.routes == {"remove_nut/choose": "route regrasp"}
+    _removed(session)
