@@ -9,11 +9,12 @@ j6 near their lower limits; from it no socket roll on the nut has IK. The other 
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
 from pathlib import Path
+
+from tools_support import load_tool
 
 from arms_bt.cli import main
 from arms_bt.session import Request, Session
@@ -35,11 +36,7 @@ def _verify(task: Path, tmp_path: Path) -> tuple[int, dict]:
 
 
 def _generator():
-    spec = importlib.util.spec_from_file_location("gen_example1_scene", ROOT / "tools" / "gen_example1_scene.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_tool("gen_example1_scene")
 
 
 def test_the_example1_scene_is_generated_from_the_shipped_models():

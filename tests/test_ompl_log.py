@@ -3,20 +3,13 @@
 from __future__ import annotations
 
 import sqlite3
-import sys
-from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parents[1]
+from tools_support import load_tool
 
 
 def test_ompl_log_of_three_queries_parses_into_a_benchmark_database(scene, tmp_path):
-    sys.path.insert(0, str(ROOT / "tools"))
-    try:
-        import ompl_log
-    finally:
-        sys.path.remove(str(ROOT / "tools"))
+    ompl_log = load_tool("ompl_log")
     from ompl.tools import readBenchmarkLog
 
     from arms_bt.planning.collision import ArmCollisionChecker

@@ -2,18 +2,15 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
+
+from tools_support import load_tool
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_replaying_a_runs_commands_through_bare_mj_step_reaches_the_same_final_state(scene, monkeypatch):
-    sys.path.insert(0, str(ROOT / "tools"))
-    try:
-        import replay
-    finally:
-        sys.path.remove(str(ROOT / "tools"))
+    replay = load_tool("replay")
     from arms_bt.execution.sim import SETTLE_TIME
     from arms_bt.executive import execute
     from arms_bt.session import Request, Session

@@ -272,12 +272,8 @@ def bench_startup(runs: int) -> None:
     print(f"  baselines: bare interpreter {np.median(bare):.2f} s, importing the dependencies alone {np.median(deps):.2f} s")
 
 
-_BARE_AFTER = (  # in the run's own process, right after it: bare mj_step of the scene (its real-time factor)
-    "import time, mujoco; from pathlib import Path; from arms_bt.execution.sim import Simulation; "
-    "from arms_bt.scene.model import SceneModel; "
-    "s = Simulation(SceneModel(Path('models/scenes/tabletop.xml')), 0); n = int(3.0 / s.model.opt.timestep); "
-    "t0, c0 = time.perf_counter(), time.process_time(); mujoco.mj_step(s.model, s.data, nstep=n); "
-    "print('BARE', 3.0 / (time.perf_counter() - t0), 3.0 / (time.process_time() - c0)); "
+_BARE_AFTER = (  # in the run's own process, right after it: idle bare mj_step of the scene (tools/replay.py)
+    "print('BARE', *replay.idle_stepping(3.0)); "
 )
 
 
@@ -425,17 +421,10 @@ def _mj_step_share(seed: int) -> None:
 
 
 def _bare_stepping(seconds: float = 10.0) -> float:
-    """Real-time factor of mj_step alone on the tabletop scene (no executive, no Python per step)."""
-    import mujoco
+    """Real-time factor of mj_step alone on the tabletop scene at rest (no executive, no Python per step)."""
+    import replay
 
-    from arms_bt.execution.sim import Simulation
-    from arms_bt.scene.model import SceneModel
-
-    sim = Simulation(SceneModel(ROOT / "models" / "scenes" / "tabletop.xml"), 0)
-    n = int(seconds / sim.model.opt.timestep)
-    t0 = time.perf_counter()
-    mujoco.mj_step(sim.model, sim.data, nstep=n)
-    return seconds / (time.perf_counter() - t0)
+    return replay.idle_stepping(seconds)[0]
 
 
 def main() -> None:

@@ -12,8 +12,8 @@ with the run's, so that a replay that diverged is seen (it is bit-identical when
 wrote to the data: no perturbations, no mechanisms, as in pick_place).
 
 The ratio of the run's execution real-time factor to the replay's is the executive's overhead
-alone; the ratio to idle stepping of the scene (tools/bench.py's first baseline) also counts the
-grasp's contacts, which make each mj_step dearer.
+alone; the ratio to idle stepping of the scene (``idle_stepping``, tools/bench.py's first baseline)
+also counts the grasp's contacts, which make each mj_step dearer.
 """
 
 from __future__ import annotations
@@ -84,6 +84,21 @@ def install() -> None:
             TRACE.end = _state(sim.model, sim.data)
 
     execute.tick_to_end = recorded
+
+
+def idle_stepping(seconds: float = 3.0) -> tuple[float, float]:
+    """The first baseline: bare mj_step of the tabletop scene at rest (no executive, no Python per step), as
+    simulated seconds per wall second and per CPU second."""
+    from pathlib import Path
+
+    from arms_bt.execution.sim import Simulation
+    from arms_bt.scene.model import SceneModel
+
+    sim = Simulation(SceneModel(Path(__file__).resolve().parents[1] / "models" / "scenes" / "tabletop.xml"), 0)
+    n = int(seconds / sim.model.opt.timestep)
+    t0, cpu = time.perf_counter(), time.process_time()
+    mujoco.mj_step(sim.model, sim.data, nstep=n)
+    return seconds / (time.perf_counter() - t0), seconds / (time.process_time() - cpu)
 
 
 def replay() -> Replayed:

@@ -31,6 +31,7 @@ from arms_bt.execution.estimator import ORIENTATION_NOISE_PER_METRE, Estimator
 from arms_bt.execution.sim import Simulation
 from arms_bt.manipulation.phases import Watch
 from arms_bt.reasons import Reason, Rejection
+from arms_bt.scene.model import as_slice
 from arms_bt.world.pose import angle_between, distance
 
 __all__ = ["TRACKING_BOUND", "Monitor", "MotionStopped"]
@@ -80,10 +81,10 @@ class Monitor:
         self.arm: str | None = None
         self.watch = Watch()
         self.latched: Rejection | None = None
-        self._mine = self._foreign = np.zeros(m.ngeom, dtype=bool)
+        self._mine = np.zeros(m.ngeom, dtype=bool)
         self._bad: NDArray[np.bool_] | None = None  # [a, b]: a contact between geoms a and b breaks the phase's watch
         self._clear: bytes | None = None
-        self._tables: dict[tuple[str, Watch], tuple[slice | NDArray[np.int64], NDArray[np.bool_], NDArray[np.bool_],
+        self._tables: dict[tuple[str, Watch], tuple[slice | NDArray[np.int64], NDArray[np.bool_],
                                                     NDArray[np.bool_] | None]] = {}  # per (arm, Watch), built once
         self._q: slice | NDArray[np.int64] = np.zeros(0, dtype=int)
         self._kept: tuple[tuple[str, str], ...] = ()
@@ -98,7 +99,7 @@ class Monitor:
         tables = self._tables.get((arm, watch))
         if tables is None:
             tables = self._tables[arm, watch] = self._phase_tables(arm, watch)
-        self._q, self._mine, self._foreign, self._bad = tables
+        self._q, self._mine, self._bad = tables
         self._clear = None  # the contact pairs last found clear in this phase (the same pairs are clear again)
         self._kept = tuple((hand, obj) for hand in (arm, *watch.also) for obj in watch.keeps)  # what must stay held, in order
         self._held_ok = None  # the last tactile reading that held all of it
@@ -109,15 +110,14 @@ class Monitor:
                 if now is not None:
                     self._slip_from[obj] = now[0]
 
-    def _phase_tables(self, arm: str, watch: Watch) -> tuple[slice | NDArray[np.int64], NDArray[np.bool_], NDArray[np.bool_],
+    def _phase_tables(self, arm: str, watch: Watch) -> tuple[slice | NDArray[np.int64], NDArray[np.bool_],
                                                              NDArray[np.bool_] | None]:
-        """For one (arm, Watch), a pure function of the scene: the arm's qpos addresses, its own and foreign geoms,
-        and the table over geom pairs of the contacts that break the watch (None: no contact is watched)."""
+        """For one (arm, Watch), a pure function of the scene: the arm's qpos addresses, its own geoms (which side
+        of a contact is the arm's), and the table over geom pairs of the contacts that break the watch (None: no
+        contact is watched)."""
         me = self._arms.index(arm)
         info = self.sim.scene.arms[arm]
-        qadr = np.asarray(info.qpos_adr)
-        contiguous = len(qadr) and bool((np.diff(qadr) == 1).all())
-        q = slice(int(qadr[0]), int(qadr[-1]) + 1) if contiguous else qadr  # a slice reads qpos without a copy
+        q = as_slice(info.qpos_adr)  # a slice reads qpos without a copy
         ngeom = len(self._arm_of)
         kept = self._of_objects(watch.keeps)
         if watch.contact_free:
@@ -131,7 +131,7 @@ class Monitor:
             mine = foreign = np.zeros(ngeom, dtype=bool)
         # one table over geom pairs: a contact is bad when one side is the arm's own and the other foreign
         bad = np.outer(mine, foreign)
-        return q, mine, foreign, ((bad | bad.T) if bad.any() else None)
+        return q, mine, ((bad | bad.T) if bad.any() else None)
 
     def _of_objects(self, names: tuple[str, ...]) -> NDArray[np.bool_]:
         """The geoms that belong to any of the objects ``names``."""

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
-from arms_bt.scene.model import SceneModel
+from arms_bt.scene.model import SceneModel, as_slice
 
 if TYPE_CHECKING:
     from arms_bt.execution.sim import Simulation
@@ -34,7 +34,7 @@ class PayloadCompensation:
         self._root = {name: int(m.body_rootid[o.body_id]) for name, o in scene.objects.items() if o.qpos_adr is not None}
         self._gravity = m.opt.gravity.copy()
         self._jac = np.zeros((3, m.nv))
-        self._dofs = {arm: _as_slice(info.dof_adr) for arm, info in scene.arms.items()}  # a slice reads without a copy
+        self._dofs = {arm: as_slice(info.dof_adr) for arm, info in scene.arms.items()}  # a slice reads without a copy
         self._hand = {arm: int(m.site_bodyid[info.site_id]) for arm, info in scene.arms.items()}
         self._weight = {name: -m.body_subtreemass[root] * self._gravity for name, root in self._root.items()}
         self.held: dict[str, str] = {}  # arm -> the object it compensates for now
@@ -67,9 +67,3 @@ class PayloadCompensation:
             self._cleared.discard(arm)
             self.held[arm] = name
             self._plan.append((dofs, self.scene.arms[arm].dof_adr, self._root[name], self._hand[arm], self._weight[name]))
-
-
-def _as_slice(adr: np.ndarray) -> slice | np.ndarray:
-    """Consecutive addresses as a slice (NumPy reads and writes a slice in place, an index array by copying)."""
-    a = np.asarray(adr)
-    return slice(int(a[0]), int(a[-1]) + 1) if len(a) and bool((np.diff(a) == 1).all()) else a

@@ -8,12 +8,13 @@ outcome), ``tree/graph`` (the compiled tree, nodes coloured by status) and
 ``tree/log`` (every status change). Everything is on the ``sim`` timeline
 (simulation seconds).
 
-Body poses are sampled into NumPy buffers while the simulation steps and sent
-at each flush as one Arrow record batch (``rr.send_record_batch``: a column of
-translations and one of quaternions per moving body, one shared ``sim`` time
-column), which rerun splits into one chunk per body; the tree's status changes
-(``tree/log`` and the graph's colours) are buffered the same way and sent in
-columns (``rr.send_columns``) at the flush, so recording costs little wall time. The file is written in place from the start (the stream is opened
+Body poses are sampled into NumPy buffers while the simulation steps; the
+tree's status changes (``tree/log`` and the graph's colours) are buffered too.
+Each flush sends both as one Arrow record batch (``rr.send_record_batch``: a
+column of translations and one of quaternions per moving body, the log's and
+the graph's columns, one shared ``sim`` time column, each row null in the
+other kind's columns), which rerun splits into one chunk per entity, so that
+recording costs little wall time. The file is written in place from the start (the stream is opened
 before the scene loads, :meth:`Recorder.attach` adds the scene) and flushed
 to disk every ``FLUSH_PERIOD`` of simulated time (started then, not waited for: rerun's own
 writer thread finishes it while the simulation goes on; a viewer is waited for), so that even a killed
@@ -66,8 +67,6 @@ FLUSH_DEADLINE = 2.0  # [s] of wall time one flush may wait
 FULL = 64 << 10  # [bytes] a device with less than this free when the file writer stops is said to be full
 RESERVE = 512 << 10  # [bytes] the file is closed when its device has less than this free (the check before work asks 1 MiB)
 VIEWER_PORT = 9876  # rerun's default, where rr.spawn() starts the viewer
-_TRANSFORM_COLUMNS = (("Transform3D:translation", "rerun.components.Translation3D", 3),
-                      ("Transform3D:quaternion", "rerun.components.RotationQuat", 4))  # as rr.Transform3D.columns has them
 
 
 def blueprint() -> rrb.Blueprint:
@@ -120,13 +119,8 @@ class Recorder:
         self._sent_pos, self._sent_quat = np.zeros((nb, 3)), np.zeros((nb, 4))  # each body's last pose sent
         self._has_sent = np.zeros(nb, dtype=bool)
         self._allocate(nb)
-        self._offsets: dict[tuple[int, int, int], tuple[np.ndarray, np.ndarray, int]] = {}
         self._paths = {b: self._body_path(b) for b in self._bodies}
-        self._fields = [tuple(pa.field(f"/{self._paths[b]}:{comp}", pa.list_(pa.list_(pa.field("item", pa.float32(), False), width)),
-                                  metadata={"rerun:kind": "data", "rerun:entity_path": f"/{self._paths[b]}",
-                                            "rerun:archetype": "rerun.archetypes.Transform3D",
-                                            "rerun:component": comp, "rerun:component_type": ctype})
-                         for comp, ctype, width in _TRANSFORM_COLUMNS) for b in self._bodies]
+        self._fields = [tuple(_data_field(self._paths[b], c) for c in _POSE_COLUMNS) for b in self._bodies]
         self._log_shapes()
 
     def _allocate(self, bodies: int) -> None:
@@ -265,7 +259,7 @@ class Recorder:
         if n:
             # every moving body's poses in one list column per component (body-major, then k empty rows for the
             # events); each body's column is a slice of it: one Arrow construction per component, not per body
-            offsets, valid, rows = self._pose_offsets(n, k, len(moving))
+            offsets, valid, rows = _pose_offsets(n, k, len(moving))
             flat = (np.ascontiguousarray(pos[:, moving].transpose(1, 0, 2), dtype=np.float32).reshape(-1),
                     np.ascontiguousarray(quat[:, moving][:, :, [1, 2, 3, 0]].transpose(1, 0, 2), dtype=np.float32).reshape(-1))  # xyzw
             whole = [_lists(f.type, offsets, pa.FixedSizeListArray.from_arrays(pa.array(values), type=f.type.value_type), valid)
@@ -302,17 +296,6 @@ class Recorder:
         self._sent_quat[send] = np.where(still[:, None], q0, quat[-1])[send]
         self._has_sent |= send
         return np.flatnonzero(send)
-
-    def _pose_offsets(self, n: int, k: int, bodies: int) -> tuple[np.ndarray, np.ndarray, int]:
-        """The offsets of the pose columns of ``bodies`` bodies, n rows of one pose then k null rows each, which rows
-        are valid, and the rows per body (cached: a flush holds the same numbers of samples and bodies most of the time)."""
-        key = (n, k, bodies)
-        if key not in self._offsets:
-            per_body = np.concatenate([np.arange(n), np.full(k, n)])  # one pose per row, then none (null)
-            starts = (np.arange(bodies)[:, None] * n + per_body).reshape(-1)
-            valid = np.tile(np.arange(n + k) < n, bodies)
-            self._offsets[key] = (np.append(starts, bodies * n).astype(np.int32), valid, n + k)
-        return self._offsets[key]
 
     def log_tree(self, root: py_trees.behaviour.Behaviour, time: float = 0.0) -> None:
         self.rec.set_time(TIMELINE, duration=time)
@@ -408,6 +391,14 @@ def _plan_path(node: str) -> str:
     return "plan/" + "/".join(rr.escape_entity_path_part(p) for p in node.split("/"))
 
 
+def _pose_offsets(n: int, k: int, bodies: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """The offsets of the pose columns of ``bodies`` bodies, n rows of one pose then k null rows each, which rows
+    are valid, and the rows per body."""
+    per_body = np.concatenate([np.arange(n), np.full(k, n)])  # one pose per row, then none (null)
+    starts = (np.arange(bodies)[:, None] * n + per_body).reshape(-1)
+    return np.append(starts, bodies * n).astype(np.int32), np.tile(np.arange(n + k) < n, bodies), n + k
+
+
 def _within(values: np.ndarray, first: np.ndarray) -> np.ndarray:
     """Per body: every sample within STILL of the first in every component (|x - first| < STILL, computed from the
     samples' largest and smallest values: the same comparisons, two reductions along the samples)."""
@@ -437,6 +428,7 @@ def _data_field(entity: str, column: rr.ComponentColumn) -> pa.Field:
                               "rerun:component": d.component, "rerun:component_type": d.component_type or ""})
 
 
+_POSE_COLUMNS = rr.Transform3D.columns(translation=np.zeros((1, 3)), quaternion=np.array([[0.0, 0.0, 0.0, 1.0]]))
 _LOG_FIELDS = [_data_field("tree/log", c) for c in rr.TextLog.columns(text=["-"], level=["INFO"])]
 _GRAPH_FIELDS = [_data_field("tree/graph", c) for c in rr.GraphNodes.columns(colors=np.zeros(1, dtype=np.uint32))]
 

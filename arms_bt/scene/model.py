@@ -205,3 +205,9 @@ def _is_descendant(m: mujoco.MjModel, body: int, ancestor: int) -> bool:
             return True
         body = int(m.body_parentid[body])
     return ancestor == 0
+
+
+def as_slice(adr: NDArray[np.int64]) -> slice | NDArray[np.int64]:
+    """Consecutive addresses as a slice (NumPy reads and writes a slice in place, an index array by copying)."""
+    a = np.asarray(adr)
+    return slice(int(a[0]), int(a[-1]) + 1) if len(a) and bool((np.diff(a) == 1).all()) else a
