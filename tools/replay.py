@@ -2,8 +2,9 @@
 
 ``install()`` wraps ``tick_to_end`` (what ``Session.run`` times as "execute") so that the run records
 MuJoCo's integration state as execution begins and, after every slice of physics that
-``Simulation.step`` takes, the commands it stepped with (``ctrl``, and ``qfrc_applied``: the
-payload controller's feed-forward) and the number of steps, and every ``Simulation.forward`` between
+``Simulation.step`` takes and after every update of the compiled servo (``Simulation.trace``), the commands
+it stepped with (``ctrl``, and ``qfrc_applied``: the payload controller's feed-forward) and the number of
+steps, and every ``Simulation.forward`` between
 them (a behaviour's end-condition reads the contacts afresh). ``replay()`` then sets a fresh MjData of
 the same model to that state and steps the same slices with the same commands through bare
 ``mujoco.mj_step``: the same motion and the same contacts (the grasp's included), none of the
@@ -75,12 +76,14 @@ def install() -> None:
             TRACE.slices.append((0, sim.data.ctrl.copy(), sim.data.qfrc_applied.copy()))
 
         sim.step, sim.forward = logged, logged_forward
+        sim.trace = lambda n, ctrl, qfrc: TRACE.slices.append((n, ctrl, qfrc))  # the compiled servo's updates
         cpu = time.process_time()
         try:
             return real(root, executor, *args, **kwargs)
         finally:
             TRACE.cpu = time.process_time() - cpu
             del sim.step, sim.forward  # the class's methods again
+            sim.trace = None
             TRACE.end = _state(sim.model, sim.data)
 
     execute.tick_to_end = recorded

@@ -41,17 +41,26 @@ class PayloadCompensation:
         self._cleared: set[str] = set()  # arms whose applied forces this controller has set to zero since they last held
         self._reading: tuple[tuple[str, str], ...] | None = None  # the tactile reading that the plan below was made for
         self._plan: list[tuple[slice | np.ndarray, np.ndarray, int, int, np.ndarray]] = []  # (dofs, dof_adr, root, hand, weight)
+        self._arrays = (np.zeros((0, 2), dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 0), dtype=np.int64))
 
     def __call__(self, sim: Simulation) -> None:
-        reading = sim.held()
-        if reading is not self._reading:  # what the hands hold changed (or was read afresh): which arms compensate what
-            self._replan(sim, reading)
+        self._follow(sim)
         model, data = sim.model, sim.data
         for dofs, adr, root, hand, weight in self._plan:
             # the hand's Jacobian at the object's centre of mass: the object is carried by the hand, not jointed to it
             mujoco.mj_jac(model, data, self._jac, None, data.subtree_com[root], hand)
             # the weight [N] held up (the Jacobian's columns copied out as before, so that the product rounds the same)
             data.qfrc_applied[dofs] = self._jac[:, adr].T @ weight
+
+    def _follow(self, sim: Simulation) -> None:
+        reading = sim.held()
+        if reading is not self._reading:  # what the hands hold changed (or was read afresh): which arms compensate what
+            self._replan(sim, reading)
+
+    def plan_arrays(self, sim: Simulation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The plan for what the hands hold now, for the compiled servo (servo_kernel.servo's pay_i, pay_w, pay_adr)."""
+        self._follow(sim)
+        return self._arrays
 
     def _replan(self, sim: Simulation, reading: tuple[tuple[str, str], ...]) -> None:
         held = dict(reading)  # arm -> object
@@ -67,3 +76,7 @@ class PayloadCompensation:
             self._cleared.discard(arm)
             self.held[arm] = name
             self._plan.append((dofs, self.scene.arms[arm].dof_adr, self._root[name], self._hand[arm], self._weight[name]))
+        plan = self._plan
+        self._arrays = (np.array([(root, hand) for _, _, root, hand, _ in plan], dtype=np.int64).reshape(-1, 2),
+                        np.array([w for *_, w in plan], dtype=np.float64).reshape(-1, 3),
+                        np.array([adr for _, adr, *_ in plan], dtype=np.int64) if plan else np.zeros((0, 0), dtype=np.int64))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import time
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Literal
 
 import mujoco
 import numpy as np
@@ -14,6 +15,9 @@ from arms_bt.execution.mechanisms import Mechanisms
 from arms_bt.execution.payload import PayloadCompensation
 from arms_bt.scene.model import GRIP_OPEN, SceneModel
 from arms_bt.world.pose import Mat4, rot_z
+
+if TYPE_CHECKING:
+    from arms_bt.execution.servo import CompiledServo
 
 _I4 = np.eye(4)
 _I4.setflags(write=False)
@@ -34,8 +38,11 @@ class Simulation:
         self.steps = 0
         self.generation = 0  # +1 whenever MuJoCo recomputes the contacts (step, forward): readings of them are cached on it
         self.observers: list[Callable[[mujoco.MjData], None]] = []  # called after every step() (a recorder)
+        # called with (steps, ctrl, qfrc_applied) for each servo update that the compiled servo makes (tools/replay.py)
+        self.trace: Callable[[int, NDArray[np.float64], NDArray[np.float64]], None] | None = None
         self.payload = PayloadCompensation(scene)  # the arm controllers' feed-forward for what the hands hold
         self._pace: tuple[float, float] | None = None  # (sim time, wall time) at which real-time pacing began
+        self._servo: CompiledServo | Literal[False] | None = None  # the compiled servo loop (False: not here), bound on first use
         self._index_touch()
         self._place_seeded(np.random.default_rng(seed))
         for arm in scene.arms.values():
@@ -95,6 +102,26 @@ class Simulation:
             ahead = (self.time - self._pace[0]) - (time.perf_counter() - self._pace[1])
             if ahead > 0.01:
                 time.sleep(ahead)
+
+    def servo(self, samples: NDArray[np.float64], k: int, stop: int, ctrl_idx: NDArray[np.int64], stride: int,
+              q_idx: NDArray[np.int64], bound: float) -> int:
+        """Servo updates from row k of ``samples`` (the actuators ``ctrl_idx``' commands), ``stride`` steps each, up to
+        the first that the monitor must look at (before ``stop``): the next update's row.
+
+        Compiled where it can be (servo_kernel: no observer that needs every step, no mechanisms, no pacing), else
+        one update as Python does it. Either way the state after the last update is the one a Python loop over the
+        same updates reaches; the updates before it needed no look (no new contact pair or warning, every joint of
+        ``q_idx`` within ``bound`` of its sample).
+        """
+        if self._servo is None and not self._mechanised:
+            from arms_bt.execution.servo import bind
+
+            self._servo = bind(self) or False
+        if self._servo and self._pace is None and not self.observers:
+            return self._servo.run(samples, k, stop, ctrl_idx, stride, q_idx, bound, np.inf)
+        self.data.ctrl[ctrl_idx] = samples[k]
+        self.step(stride)
+        return k + 1
 
     def forward(self) -> None:
         """Recompute positions and contacts of the current state without stepping (write qpos, then call this)."""

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from arms_bt.execution.estimator import Estimator
-from arms_bt.execution.monitor import Monitor, MotionStopped
+from arms_bt.execution.monitor import TRACKING_BOUND, Monitor, MotionStopped
 from arms_bt.execution.safety import Limits, check_trajectory
 from arms_bt.execution.sim import Simulation
 from arms_bt.executive.context import PlanningContext
@@ -32,6 +32,8 @@ SETTLE_TOL = 0.01  # [rad] tracking error at which a motion counts as finished
 SETTLE_MAX = 0.6  # [s]
 DEADLINE_FACTOR, DEADLINE_SLACK = 1.1, 0.5  # a motion ends by 1.1 x its planned duration + 0.5 s (simulated time)
 HAND_RAMP = 0.6  # share of a hand action's time over which its command is ramped
+HAND_STRIDE = 10  # physics steps per update of a hand's ramped command
+_NO_JOINTS = np.zeros(0, dtype=np.int64)  # a hand's servo updates track no arm joint
 
 
 class ModelWorld:
@@ -156,15 +158,16 @@ class PhysicalWorld:
         deadline = self.sim.time + DEADLINE_FACTOR * traj.duration + DEADLINE_SLACK
         stride = max(1, int(round(every * traj.dt / self.sim.model.opt.timestep)))
         per_tick = max(1, STEPS_PER_TICK // stride)
-        samples = traj.q[::every]
-        sim, ctrl, check = self.sim, info.ctrl_adr, self.monitor.check  # the servo loop: read once, not per update
-        for k, q in enumerate(samples):
-            d.ctrl[ctrl] = q
-            sim.step(stride)
-            rejection = check(q)
+        samples = np.ascontiguousarray(traj.q[::every])
+        sim, ctrl, q_adr, check = self.sim, info.ctrl_adr, info.qpos_adr, self.monitor.check  # read once, not per update
+        k, n = 0, len(samples)
+        while k < n:
+            # the updates up to the next that the monitor must see (compiled where it can be), then the monitor's check
+            k = sim.servo(samples, k, min(n, (k // per_tick + 1) * per_tick), ctrl, stride, q_adr, TRACKING_BOUND)
+            rejection = check(samples[k - 1])
             if rejection is not None:
                 raise MotionStopped(rejection, sim.time)
-            if k % per_tick == per_tick - 1:
+            if k % per_tick == 0:
                 yield
         d.ctrl[info.ctrl_adr] = traj.q[-1]
         t_end = min(self.sim.time + SETTLE_MAX, deadline)
@@ -179,14 +182,24 @@ class PhysicalWorld:
         The ramp closes the fingers gently: slammed shut at the grip's full force, they knock an object
         that sits a few millimetres off their middle out of the grasp.
         """
-        d, dt = self.sim.data, self.sim.model.opt.timestep
-        adr = self.sim.scene.arms[arm].hand_ctrl(actuator)
+        sim = self.sim
+        d, dt = sim.data, sim.model.opt.timestep
+        adr = sim.scene.arms[arm].hand_ctrl(actuator)
         start, steps = float(d.ctrl[adr]), int(duration / dt)
         ramp = max(1, int(HAND_RAMP * steps))
-        for k in range(0, steps, STEPS_PER_TICK):
-            for j in range(k, min(k + STEPS_PER_TICK, steps), 10):
-                d.ctrl[adr] = start + (value - start) * min(1.0, (j + 10) / ramp)
-                self.sim.step(min(10, steps - j))
-                self.check()
-            yield
+        # one update per HAND_STRIDE steps (the last one shorter), a tick every STEPS_PER_TICK
+        updates, full, per_tick = -(-steps // HAND_STRIDE), steps // HAND_STRIDE, STEPS_PER_TICK // HAND_STRIDE
+        samples = (start + (value - start) * np.minimum(1.0, (np.arange(updates) * HAND_STRIDE + HAND_STRIDE) / ramp))[:, None]
+        ctrl = np.array([adr])
+        k = 0
+        while k < updates:
+            if k < full:
+                k = sim.servo(samples, k, min(full, (k // per_tick + 1) * per_tick), ctrl, HAND_STRIDE, _NO_JOINTS, 0.0)
+            else:
+                d.ctrl[adr] = samples[k, 0]
+                sim.step(steps - HAND_STRIDE * k)
+                k += 1
+            self.check()
+            if k % per_tick == 0 or k == updates:
+                yield
         d.ctrl[adr] = value

@@ -1,4 +1,4 @@
-"""Compile the checker's kernel ahead of time with numba's pycc: ``python -m arms_bt.planning.compile_kernel OUTDIR``.
+"""Compile the kernels ahead of time with numba's pycc: ``python -m arms_bt.planning.compile_kernel OUTDIR``.
 
 Run by ``compiled.build`` on first use; by hand to see a failure's message.
 """
@@ -11,14 +11,15 @@ import sys
 def main(out: str) -> None:
     from numba.pycc import CC
 
-    from arms_bt.planning import kernel
+    import importlib
+
     from arms_bt.planning.compiled import MODULE, SIGNATURES
 
     cc = CC(MODULE)
     cc.output_dir = out
     cc.verbose = False
-    for name, signature in SIGNATURES.items():
-        cc.export(name, signature)(getattr(kernel, name).py_func)
+    for name, (module, signature) in SIGNATURES.items():
+        cc.export(name, signature)(getattr(importlib.import_module(module), name).py_func)
     cc.compile()
 
 

@@ -1,6 +1,6 @@
-"""The checker's kernel, compiled once ahead of time and loaded without numba.
+"""The compiled kernels (the checker's, the servo loop's), compiled once ahead of time and loaded without numba.
 
-``kernel.py`` is numba code. Loading numba and its JIT machinery costs about
+``planning/kernel.py`` and ``execution/servo_kernel.py`` are numba code. Loading numba and its JIT machinery costs about
 0.5 s per process even when the compiled code is cached on disk, more than
 the whole of a typical verification; so on first use the kernel is compiled
 ahead of time with numba's ``pycc`` into an extension module in a cache
@@ -14,6 +14,7 @@ pycc), the JIT kernel is used with numba's own on-disk cache (cache=True).
 from __future__ import annotations
 
 import hashlib
+import importlib
 import importlib.machinery
 import importlib.util
 import os
@@ -22,17 +23,22 @@ import sys
 import sysconfig
 from functools import cache
 from pathlib import Path
-from types import ModuleType
+from types import ModuleType, SimpleNamespace
 
 CLEAR, HIT, UNDECIDED = 0, 1, 2  # a state's verdict from the fast test
 MODULE = "arms_bt_kernel"
-_SOURCE = Path(__file__).with_name("kernel.py")
 _F2, _I2, _F1, _I1 = "f8[:, ::1]", "i8[:, ::1]", "f8[::1]", "i8[::1]"
 _MODEL = f"{_F2}, {_I2}, {_F2}, {_I2}, {_F2}, {_F2}, {_I1}, {_I2}, f8, {_F2}, {_I1}"
+# every exported function: (the module that holds its numba source, its signature)
 SIGNATURES = {
-    "check_states": f"UniTuple(i8, 2)({_F2}, i8, {_MODEL})",
-    "check_edge": f"UniTuple(i8, 2)({_F1}, {_F1}, {_F1}, i8, {_MODEL}, {_F1})",
+    "check_states": ("arms_bt.planning.kernel", f"UniTuple(i8, 2)({_F2}, i8, {_MODEL})"),
+    "check_edge": ("arms_bt.planning.kernel", f"UniTuple(i8, 2)({_F1}, {_F1}, {_F1}, i8, {_MODEL}, {_F1})"),
+    "servo": ("arms_bt.execution.servo_kernel",
+              f"UniTuple(i8, 2)({_I1}, {_F1}, {_I1}, {_F2}, i8, i8, i8, {_F1}, {_I1}, f8, {_I2}, {_F2}, {_I2}, {_F2}, "
+              f"{_F1}, {_F2}, i4[::1], i4[::1], i8, i8, i4[:, ::1], i4[:], i4[::1], {_F1}, f8, {_F2}, {_F2})"),
 }
+_SOURCES = sorted({module for module, _ in SIGNATURES.values()})
+_ROOT = Path(__file__).resolve().parents[2]
 
 
 def cache_dir() -> Path:
@@ -50,7 +56,9 @@ def _numba_version() -> bytes:
 
 
 def _tag() -> str:
-    h = hashlib.sha256(_SOURCE.read_bytes())
+    h = hashlib.sha256()
+    for module in _SOURCES:
+        h.update(_ROOT.joinpath(*module.split(".")).with_suffix(".py").read_bytes())
     h.update(repr(sorted(SIGNATURES.items())).encode())
     h.update(_numba_version())
     h.update(f"{sys.version} {sysconfig.get_platform()}".encode())
@@ -87,8 +95,8 @@ def build(folder: Path) -> Path:
 
 
 @cache
-def kernel() -> ModuleType:
-    """A module with check_states and check_edge: the ahead-of-time build, else numba's JIT."""
+def kernel() -> ModuleType | SimpleNamespace:
+    """The compiled functions of SIGNATURES (the checker's and the servo's): the ahead-of-time build, else numba's JIT."""
     if os.environ.get("ARMS_BT_JIT") != "1":
         folder = cache_dir() / _tag()
         try:
@@ -98,6 +106,4 @@ def kernel() -> ModuleType:
             return _load_extension(path)
         except (OSError, subprocess.SubprocessError, ImportError):
             pass
-    from arms_bt.planning import kernel as jit
-
-    return jit
+    return SimpleNamespace(**{name: getattr(importlib.import_module(module), name) for name, (module, _) in SIGNATURES.items()})

@@ -1,0 +1,132 @@
+"""The compiled servo loop bound to one simulation: what ``servo_kernel.servo`` needs of MuJoCo's memory.
+
+A servo update in Python costs some 10 us beside MuJoCo's 100 (five steps); a pick and place makes about 700 of
+them, plus the monitor's check after each. :class:`CompiledServo` runs the updates between two looks of the
+monitor in compiled code instead (see ``servo_kernel``): the same writes, the same MuJoCo calls, the same state
+after each update. It needs four things that MuJoCo's Python bindings do not hand out, and checks each once
+against what the bindings say before it is used; where any check fails (another MuJoCo layout, no library file
+found) :func:`bind` gives None and the Python loop runs as before:
+
+- the C addresses of ``mj_step`` and ``mj_jac``, from the library file that the bindings load;
+- ``mjData.ncon`` (and ``ne, nf, nl, nefc`` after it, to check the place): the first field after the timers;
+- the contact array, which MuJoCo keeps at the start of mjData's arena: a view from contact 0's geom pair;
+- simulated time, which the kernel advances as MuJoCo does (``time += timestep``) and which is compared with
+  ``data.time`` after every run.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from functools import cache
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from arms_bt.errors import ArmsBtError
+from arms_bt.planning.compiled import kernel
+
+if TYPE_CHECKING:
+    from arms_bt.execution.sim import Simulation
+
+__all__ = ["CompiledServo", "bind"]
+
+_INT = np.dtype(np.int32)
+
+
+@cache
+def _functions() -> tuple[int, int] | None:
+    """The addresses of mj_step and mj_jac in the MuJoCo library that the bindings use (None: no library file)."""
+    for path in sorted(Path(mujoco.__file__).parent.glob("libmujoco*")):
+        try:
+            lib = ctypes.CDLL(str(path))  # already loaded by the bindings: the same library, not a second copy
+            return (ctypes.cast(lib.mj_step, ctypes.c_void_p).value or 0, ctypes.cast(lib.mj_jac, ctypes.c_void_p).value or 0)
+        except (OSError, AttributeError):
+            continue
+    return None
+
+
+def _ints(address: int, count: int) -> NDArray[np.int32]:
+    return np.frombuffer((ctypes.c_int32 * count).from_address(address), dtype=np.int32)
+
+
+class CompiledServo:
+    def __init__(self, sim: Simulation, functions: tuple[int, int], counts: NDArray[np.int32]) -> None:
+        m, d = sim.model, sim.data
+        self.sim = sim
+        self._kernel = kernel().servo
+        self._fn = np.array([functions[0], functions[1], m._address, d._address], dtype=np.int64)
+        self._counts = counts
+        self._con: NDArray[np.int32] | None = None  # from contact 0's geom pair on: found once MuJoCo has a contact
+        self._con_stride = 0
+        self._jac = np.zeros((3, m.nv))
+        self._clock = np.array([0.0, m.opt.timestep])
+        self._warn = d.warning.number  # a view of the warning counters (int32, every 8 bytes)
+        self._no_pairs = np.zeros((0, 2), dtype=np.int32)
+        self._no_trace = np.zeros((0, 0))
+
+    def _contacts(self) -> NDArray[np.int32] | None:
+        """The int32 view of MuJoCo's contact array (None while no contact has been seen to find it)."""
+        if self._con is None and self.sim.data.ncon > 0:
+            d = self.sim.data
+            geom = d.contact.geom
+            stride = geom.strides[0]
+            if stride % 4 or geom.strides[1] != 4:
+                raise ArmsBtError(f"MuJoCo's contact layout is not the one the compiled servo reads (strides {geom.strides})")
+            start = geom.ctypes.data
+            end = d.contact.dist.ctypes.data + d.narena  # contact 0's first field is the arena's first byte
+            self._con = _ints(start, (end - start) // 4)
+            self._con_stride = stride // 4
+            view = self._con[: d.ncon * self._con_stride].reshape(d.ncon, self._con_stride)[:, :2]
+            if not np.array_equal(view, geom):
+                raise ArmsBtError("MuJoCo's contact array is not where the compiled servo reads it")
+        return self._con
+
+    def run(self, samples: NDArray[np.float64], k: int, stop: int, ctrl_idx: NDArray[np.int64], stride: int,
+            q_idx: NDArray[np.int64], bound: float, t_stop: float) -> int:
+        """Updates k .. stop - 1 of ``samples``, up to the first that the monitor must look at: the next update."""
+        sim = self.sim
+        d = sim.data
+        # (the ahead-of-time build checks no argument's type: an int32 index array would be read as int64)
+        ctrl_idx, q_idx = np.asarray(ctrl_idx, dtype=np.int64), np.asarray(q_idx, dtype=np.int64)
+        pay_i, pay_w, pay_adr = sim.payload.plan_arrays(sim)
+        n = d.ncon
+        if self._counts[0] != n:
+            raise ArmsBtError("MuJoCo's contact count is not where the compiled servo reads it")
+        con = self._contacts() if n else self._con
+        pairs0 = np.ascontiguousarray(d.contact.geom[:n]) if n else self._no_pairs
+        clock = self._clock
+        clock[0] = d.time
+        trace = sim.trace
+        if trace is None:
+            trace_ctrl = trace_qfrc = self._no_trace
+        else:
+            trace_ctrl, trace_qfrc = np.empty((stop - k, len(d.ctrl))), np.empty((stop - k, len(d.qfrc_applied)))
+        k_next, _why = self._kernel(self._fn, d.ctrl, ctrl_idx, samples, k, stop, stride, d.qpos, q_idx, bound,
+                                    pay_i, pay_w, pay_adr, d.subtree_com, d.qfrc_applied, self._jac, self._counts,
+                                    con if con is not None else self._counts, 0, self._con_stride, pairs0,
+                                    self._warn, self._warn.copy(), clock, t_stop, trace_ctrl, trace_qfrc)
+        if trace is not None:
+            for row in range(k_next - k):
+                trace(stride, trace_ctrl[row], trace_qfrc[row])
+        if clock[0] != d.time:
+            raise ArmsBtError(f"the compiled servo's clock ({clock[0]!r}) left MuJoCo's ({d.time!r})")
+        updates = k_next - k
+        sim.steps += updates * stride
+        sim.generation += 1
+        return int(k_next)
+
+
+def bind(sim: Simulation) -> CompiledServo | None:
+    """The compiled servo for ``sim``, or None where MuJoCo's memory is not laid out as the kernel reads it."""
+    functions = _functions()
+    if functions is None or not all(functions):
+        return None
+    d = sim.data
+    timers = d.timer.duration
+    counts = _ints(timers.ctypes.data + timers.strides[0] * timers.shape[0], 5)
+    if counts.tolist() != [d.ncon, d.ne, d.nf, d.nl, d.nefc]:
+        return None
+    return CompiledServo(sim, functions, counts)
