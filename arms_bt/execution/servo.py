@@ -33,8 +33,6 @@ if TYPE_CHECKING:
 
 __all__ = ["CompiledServo", "bind"]
 
-_INT = np.dtype(np.int32)
-
 
 @cache
 def _functions() -> tuple[int, int] | None:
@@ -49,7 +47,8 @@ def _functions() -> tuple[int, int] | None:
 
 
 def _ints(address: int, count: int) -> NDArray[np.int32]:
-    return np.frombuffer((ctypes.c_int32 * count).from_address(address), dtype=np.int32)
+    out: NDArray[np.int32] = np.ctypeslib.as_array((ctypes.c_int32 * count).from_address(address))
+    return out
 
 
 class CompiledServo:

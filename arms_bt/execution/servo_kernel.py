@@ -17,7 +17,6 @@ that memory, of the counters ``ncon .. nefc`` and of the warning counters.
 
 from __future__ import annotations
 
-import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic

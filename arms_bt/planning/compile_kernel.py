@@ -9,9 +9,9 @@ import sys
 
 
 def main(out: str) -> None:
-    from numba.pycc import CC
-
     import importlib
+
+    from numba.pycc import CC
 
     from arms_bt.planning.compiled import MODULE, SIGNATURES
 
