@@ -33,6 +33,8 @@ if TYPE_CHECKING:
 
 __all__ = ["CompiledServo", "bind"]
 
+DONE, PAIRS, WARNING, TRACKING, DUE = 0, 1, 2, 3, 4  # why the kernel's run of updates stopped (servo_kernel.servo)
+
 
 @cache
 def _functions() -> tuple[int, int] | None:
@@ -62,14 +64,17 @@ class CompiledServo:
         self._con_stride = 0
         self._jac = np.zeros((3, m.nv))
         self._clock = np.array([0.0, m.opt.timestep])
-        self._warn = d.warning.number  # a view of the warning counters (int32, every 8 bytes)
-        self._no_pairs = np.zeros((0, 2), dtype=np.int32)
+        # views of MjData's arrays, read once (each read of an MjData attribute makes a new array object)
+        self._views = (d.ctrl, d.qpos, d.subtree_com, d.qfrc_applied)
+        self._warn = d.warning.number  # the warning counters (int32, every 8 bytes)
         self._no_trace = np.zeros((0, 0))
 
-    def _contacts(self) -> NDArray[np.int32] | None:
-        """The int32 view of MuJoCo's contact array (None while no contact has been seen to find it)."""
-        if self._con is None and self.sim.data.ncon > 0:
+    def _contacts(self) -> NDArray[np.int32]:
+        """The int32 view of MuJoCo's contact array from contact 0's geom pair (found at the first contact)."""
+        if self._con is None:
             d = self.sim.data
+            if not d.ncon:
+                return self._counts  # not read while there is no contact
             geom = d.contact.geom
             stride = geom.strides[0]
             if stride % 4 or geom.strides[1] != 4:
@@ -84,38 +89,35 @@ class CompiledServo:
         return self._con
 
     def run(self, samples: NDArray[np.float64], k: int, stop: int, ctrl_idx: NDArray[np.int64], stride: int,
-            q_idx: NDArray[np.int64], bound: float, t_stop: float) -> int:
-        """Updates k .. stop - 1 of ``samples``, up to the first that the monitor must look at: the next update."""
+            q_idx: NDArray[np.int64], bound: float, t_stop: float) -> tuple[int, bool]:
+        """Updates k .. stop - 1 of ``samples``, up to the first that the monitor must look at: (the next update,
+        whether the monitor must look at the last one)."""
         sim = self.sim
         d = sim.data
+        if self._counts[0] != d.ncon:
+            raise ArmsBtError("MuJoCo's contact count is not where the compiled servo reads it")
         # (the ahead-of-time build checks no argument's type: an int32 index array would be read as int64)
         ctrl_idx, q_idx = np.asarray(ctrl_idx, dtype=np.int64), np.asarray(q_idx, dtype=np.int64)
         pay_i, pay_w, pay_adr = sim.payload.plan_arrays(sim)
-        n = d.ncon
-        if self._counts[0] != n:
-            raise ArmsBtError("MuJoCo's contact count is not where the compiled servo reads it")
-        con = self._contacts() if n else self._con
-        pairs0 = np.ascontiguousarray(d.contact.geom[:n]) if n else self._no_pairs
+        ctrl, qpos, com, qfrc = self._views
         clock = self._clock
         clock[0] = d.time
         trace = sim.trace
         if trace is None:
             trace_ctrl = trace_qfrc = self._no_trace
         else:
-            trace_ctrl, trace_qfrc = np.empty((stop - k, len(d.ctrl))), np.empty((stop - k, len(d.qfrc_applied)))
-        k_next, _why = self._kernel(self._fn, d.ctrl, ctrl_idx, samples, k, stop, stride, d.qpos, q_idx, bound,
-                                    pay_i, pay_w, pay_adr, d.subtree_com, d.qfrc_applied, self._jac, self._counts,
-                                    con if con is not None else self._counts, 0, self._con_stride, pairs0,
-                                    self._warn, self._warn.copy(), clock, t_stop, trace_ctrl, trace_qfrc)
+            trace_ctrl, trace_qfrc = np.empty((stop - k, len(ctrl))), np.empty((stop - k, len(qfrc)))
+        k_next, why = self._kernel(self._fn, ctrl, ctrl_idx, samples, k, stop, stride, qpos, q_idx, bound, pay_i, pay_w,
+                                   pay_adr, com, qfrc, self._jac, self._counts, self._contacts(), self._con_stride,
+                                   self._warn, clock, t_stop, trace_ctrl, trace_qfrc)
+        if clock[0] != d.time:
+            raise ArmsBtError(f"the compiled servo's clock ({clock[0]!r}) left MuJoCo's ({d.time!r})")
         if trace is not None:
             for row in range(k_next - k):
                 trace(stride, trace_ctrl[row], trace_qfrc[row])
-        if clock[0] != d.time:
-            raise ArmsBtError(f"the compiled servo's clock ({clock[0]!r}) left MuJoCo's ({d.time!r})")
-        updates = k_next - k
-        sim.steps += updates * stride
+        sim.steps += (k_next - k) * stride
         sim.generation += 1
-        return int(k_next)
+        return k_next, why != DONE
 
 
 def bind(sim: Simulation) -> CompiledServo | None:

@@ -17,11 +17,12 @@ that memory, of the counters ``ncon .. nefc`` and of the warning counters.
 
 from __future__ import annotations
 
+import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
-DONE, PAIRS, WARNING, TRACKING, DUE = 0, 1, 2, 3, 4  # why a run of updates stopped
+from arms_bt.execution.servo import DONE, DUE, PAIRS, TRACKING, WARNING  # why a run of updates stopped
 
 
 @intrinsic
@@ -57,18 +58,23 @@ def _call_jac(typingctx, fn, m, d, jacp, point, body):
 
 @njit(cache=True)
 def servo(fn, ctrl, ctrl_idx, samples, k0, k1, stride, qpos, q_idx, bound, pay_i, pay_w, pay_adr, com, qfrc, jac,
-          counts, con, con_geom, con_stride, pairs0, warn, warn0, clock, t_stop, trace_ctrl, trace_qfrc):
+          counts, con, con_stride, warn, clock, t_stop, trace_ctrl, trace_qfrc):
     """Updates k0 .. k1 - 1 of ``samples`` (one row per update: the values of the actuators ``ctrl_idx``).
 
     fn: int64 [mj_step, mj_jac, mjModel*, mjData*]. q_idx / samples' columns: the joints tracked (none: no
     tracking test). pay_i (e, 2): the object's root body and the hand's body per compensated hand; pay_w (e, 3) its
     weight [N]; pay_adr (e, dof) the arm's dofs. counts: int32 view of mjData's ncon ... ; con: int32 view of the
-    contact array, a contact's geom pair at con[i * con_stride + con_geom + 0/1]. clock [time, timestep]: simulated
+    contact array from contact 0's geom pair, contact i's at con[i * con_stride + 0/1] (read only while there are
+    contacts); warn: MuJoCo's warning counters. clock [time, timestep]: simulated
     time, advanced as MuJoCo advances it (time += timestep). trace_ctrl / trace_qfrc: none, or a row per update
     for the commands it stepped with (ctrl and qfrc_applied; tools/replay.py). Returns (the next update, why it stopped).
     """
     step, jfn, m, d = fn[0], fn[1], fn[2], fn[3]
-    n0 = pairs0.shape[0]
+    n0 = counts[0]
+    pairs0 = np.empty(2 * n0, dtype=np.int32)  # the contact pairs and warning counters as the updates begin
+    for i in range(n0):
+        pairs0[2 * i], pairs0[2 * i + 1] = con[i * con_stride], con[i * con_stride + 1]
+    warn0 = warn.copy()
     jac_p = jac.ctypes.data
     for k in range(k0, k1):
         for c in range(ctrl_idx.shape[0]):
@@ -92,8 +98,7 @@ def servo(fn, ctrl, ctrl_idx, samples, k0, k1, stride, qpos, q_idx, bound, pay_i
         if n != n0:
             return k + 1, PAIRS
         for i in range(n):
-            base = i * con_stride + con_geom
-            if con[base] != pairs0[i, 0] or con[base + 1] != pairs0[i, 1]:
+            if con[i * con_stride] != pairs0[2 * i] or con[i * con_stride + 1] != pairs0[2 * i + 1]:
                 return k + 1, PAIRS
         worst = 0.0
         for i in range(q_idx.shape[0]):

@@ -104,14 +104,16 @@ class Simulation:
                 time.sleep(ahead)
 
     def servo(self, samples: NDArray[np.float64], k: int, stop: int, ctrl_idx: NDArray[np.int64], stride: int,
-              q_idx: NDArray[np.int64], bound: float) -> int:
+              q_idx: NDArray[np.int64], bound: float) -> tuple[int, bool]:
         """Servo updates from row k of ``samples`` (the actuators ``ctrl_idx``' commands), ``stride`` steps each, up to
-        the first that the monitor must look at (before ``stop``): the next update's row.
+        the first that the monitor must look at, or to ``stop``: (the next update's row, whether the monitor must
+        look at the state now).
 
         Compiled where it can be (servo_kernel: no observer that needs every step, no mechanisms, no pacing), else
         one update as Python does it. Either way the state after the last update is the one a Python loop over the
-        same updates reaches; the updates before it needed no look (no new contact pair or warning, every joint of
-        ``q_idx`` within ``bound`` of its sample).
+        same updates reaches, and the monitor has nothing new to see after any update but the last: no new contact
+        pair or warning, every joint of ``q_idx`` within ``bound`` of its sample. Where the last update ends a run of
+        such updates (False), the monitor's check would give what it gave before the first.
         """
         if self._servo is None and not self._mechanised:
             from arms_bt.execution.servo import bind
@@ -121,7 +123,7 @@ class Simulation:
             return self._servo.run(samples, k, stop, ctrl_idx, stride, q_idx, bound, np.inf)
         self.data.ctrl[ctrl_idx] = samples[k]
         self.step(stride)
-        return k + 1
+        return k + 1, True
 
     def forward(self) -> None:
         """Recompute positions and contacts of the current state without stepping (write qpos, then call this)."""

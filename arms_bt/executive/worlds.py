@@ -163,8 +163,8 @@ class PhysicalWorld:
         k, n = 0, len(samples)
         while k < n:
             # the updates up to the next that the monitor must see (compiled where it can be), then the monitor's check
-            k = sim.servo(samples, k, min(n, (k // per_tick + 1) * per_tick), ctrl, stride, q_adr, TRACKING_BOUND)
-            rejection = check(samples[k - 1])
+            k, look = sim.servo(samples, k, min(n, (k // per_tick + 1) * per_tick), ctrl, stride, q_adr, TRACKING_BOUND)
+            rejection = check(samples[k - 1]) if look else None
             if rejection is not None:
                 raise MotionStopped(rejection, sim.time)
             if k % per_tick == 0:
@@ -194,12 +194,13 @@ class PhysicalWorld:
         k = 0
         while k < updates:
             if k < full:
-                k = sim.servo(samples, k, min(full, (k // per_tick + 1) * per_tick), ctrl, HAND_STRIDE, _NO_JOINTS, 0.0)
+                k, look = sim.servo(samples, k, min(full, (k // per_tick + 1) * per_tick), ctrl, HAND_STRIDE, _NO_JOINTS, 0.0)
             else:
                 d.ctrl[adr] = samples[k, 0]
                 sim.step(steps - HAND_STRIDE * k)
-                k += 1
-            self.check()
+                k, look = k + 1, True
+            if look:
+                self.check()
             if k % per_tick == 0 or k == updates:
                 yield
         d.ctrl[adr] = value

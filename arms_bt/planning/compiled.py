@@ -35,7 +35,7 @@ SIGNATURES = {
     "check_edge": ("arms_bt.planning.kernel", f"UniTuple(i8, 2)({_F1}, {_F1}, {_F1}, i8, {_MODEL}, {_F1})"),
     "servo": ("arms_bt.execution.servo_kernel",
               f"UniTuple(i8, 2)({_I1}, {_F1}, {_I1}, {_F2}, i8, i8, i8, {_F1}, {_I1}, f8, {_I2}, {_F2}, {_I2}, {_F2}, "
-              f"{_F1}, {_F2}, i4[::1], i4[::1], i8, i8, i4[:, ::1], i4[:], i4[::1], {_F1}, f8, {_F2}, {_F2})"),
+              f"{_F1}, {_F2}, i4[::1], i4[::1], i8, i4[:], {_F1}, f8, {_F2}, {_F2})"),
 }
 _SOURCES = sorted({module for module, _ in SIGNATURES.values()})
 _ROOT = Path(__file__).resolve().parents[2]
