@@ -124,7 +124,7 @@ class Session:
             recorder = self.recorder
             recorder.log_tree(root, sim.time)
             recorder.sample(sim.data)
-            sim.observers.append(recorder.sample)
+            sim.observers.append(recorder)  # (its ``due`` lets the compiled servo step up to its next sample)
         self._phase("verification")
         w0 = self.estimator.estimate()
         plan = Verifier(self.ctx).verify(root, w0, all_routes=self.request.all_routes)

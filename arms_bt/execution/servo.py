@@ -117,7 +117,9 @@ class CompiledServo:
                 trace(stride, trace_ctrl[row], trace_qfrc[row])
         sim.steps += (k_next - k) * stride
         sim.generation += 1
-        return k_next, why != DONE
+        for observe in sim.observers:  # none was due before this update (the kernel stopped at the first due)
+            observe(d)
+        return k_next, why not in (DONE, DUE)
 
 
 def bind(sim: Simulation) -> CompiledServo | None:

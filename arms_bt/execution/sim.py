@@ -37,7 +37,9 @@ class Simulation:
         self.seed = seed
         self.steps = 0
         self.generation = 0  # +1 whenever MuJoCo recomputes the contacts (step, forward): readings of them are cached on it
-        self.observers: list[Callable[[mujoco.MjData], None]] = []  # called after every step() (a recorder)
+        # called after every step() (a recorder); one with a ``due`` attribute (the simulated time it next needs to
+        # see) is called by the compiled servo only when that time has come
+        self.observers: list[Callable[[mujoco.MjData], None]] = []
         # called with (steps, ctrl, qfrc_applied) for each servo update that the compiled servo makes (tools/replay.py)
         self.trace: Callable[[int, NDArray[np.float64], NDArray[np.float64]], None] | None = None
         self.payload = PayloadCompensation(scene)  # the arm controllers' feed-forward for what the hands hold
@@ -109,7 +111,7 @@ class Simulation:
         the first that the monitor must look at, or to ``stop``: (the next update's row, whether the monitor must
         look at the state now).
 
-        Compiled where it can be (servo_kernel: no observer that needs every step, no mechanisms, no pacing), else
+        Compiled where it can be (servo_kernel: no observer that needs every update, no mechanisms, no pacing), else
         one update as Python does it. Either way the state after the last update is the one a Python loop over the
         same updates reaches, and the monitor has nothing new to see after any update but the last: no new contact
         pair or warning, every joint of ``q_idx`` within ``bound`` of its sample. Where the last update ends a run of
@@ -119,8 +121,15 @@ class Simulation:
             from arms_bt.execution.servo import bind
 
             self._servo = bind(self) or False
-        if self._servo and self._pace is None and not self.observers:
-            return self._servo.run(samples, k, stop, ctrl_idx, stride, q_idx, bound, np.inf)
+        if self._servo and self._pace is None:
+            due = np.inf  # the first time an observer must see the state (one without a ``due`` sees every update)
+            for observe in self.observers:
+                when = getattr(observe, "due", None)
+                if when is None:
+                    break
+                due = min(due, when)
+            else:
+                return self._servo.run(samples, k, stop, ctrl_idx, stride, q_idx, bound, due)
         self.data.ctrl[ctrl_idx] = samples[k]
         self.step(stride)
         return k + 1, True

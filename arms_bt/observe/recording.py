@@ -220,6 +220,15 @@ class Recorder:
                 continue
             self.rec.log(path, shape, static=True)
 
+    @property
+    def due(self) -> float:
+        """The simulated time of the next sample: as an observer of the simulation (``__call__``), the compiled
+        servo steps up to it without calling the recorder after every update."""
+        return self._next_sample
+
+    def __call__(self, data: mujoco.MjData) -> None:
+        self.sample(data)
+
     def sample(self, data: mujoco.MjData) -> None:
         """Buffer the body poses if a sample period has passed (called after physics steps)."""
         if data.time + 1e-9 < self._next_sample:
