@@ -118,7 +118,7 @@ class Perturber:
     def __init__(self, perturbations: Iterable[Perturbation], sim: Simulation, node_ids: Iterable[str]) -> None:
         self.sim = sim
         self.pending: list[Perturbation] = []
-        self.due: list[tuple[float, Perturbation]] = []  # (simulated time, perturbation) scheduled
+        self.scheduled: list[tuple[float, Perturbation]] = []  # (simulated time, perturbation)
         self.applied: list[dict[str, object]] = []
         ids = list(node_ids)
         self.nodes: dict[Perturbation, frozenset[str]] = {}  # the node ids each before/after perturbation names
@@ -127,10 +127,10 @@ class Perturber:
             if p.node:
                 self.nodes[p] = _resolve(p, ids)
             if p.point == "t":
-                self.due.append((p.delay, p))
+                self.scheduled.append((p.delay, p))
             else:
                 self.pending.append(p)
-        sim.observers.append(self._on_step)
+        sim.observers.append(self)  # called after physics steps; ``due`` says when it next has something to do
 
     def _validate(self, p: Perturbation) -> None:
         scene = self.sim.scene
@@ -153,14 +153,20 @@ class Perturber:
             if p.delay <= 0:
                 self._apply(p)
             else:
-                self.due.append((self.sim.time + p.delay, p))
+                self.scheduled.append((self.sim.time + p.delay, p))
 
-    def _on_step(self, data: mujoco.MjData) -> None:
-        if not self.due:
+    @property
+    def due(self) -> float:
+        """The simulated time of the next scheduled perturbation (inf: none; node points come between ticks)."""
+        return min((at for at, _ in self.scheduled), default=math.inf)
+
+    def __call__(self, data: mujoco.MjData) -> None:
+        """After physics steps: apply what is scheduled by now."""
+        if not self.scheduled:
             return
         now = float(data.time)
-        for at, p in [d for d in self.due if d[0] <= now + 1e-9]:
-            self.due.remove((at, p))
+        for at, p in [d for d in self.scheduled if d[0] <= now + 1e-9]:
+            self.scheduled.remove((at, p))
             self._apply(p)
 
     def _apply(self, p: Perturbation) -> None:

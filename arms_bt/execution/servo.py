@@ -100,6 +100,7 @@ class CompiledServo:
         ctrl_idx, q_idx = np.asarray(ctrl_idx, dtype=np.int64), np.asarray(q_idx, dtype=np.int64)
         pay_i, pay_w, pay_adr = sim.payload.plan_arrays(sim)
         ctrl, qpos, com, qfrc = self._views
+        self._fn[2] = sim.model._address  # (a friction perturbation gives the run a copy of the model)
         clock = self._clock
         clock[0] = d.time
         trace = sim.trace
@@ -117,9 +118,11 @@ class CompiledServo:
                 trace(stride, trace_ctrl[row], trace_qfrc[row])
         sim.steps += (k_next - k) * stride
         sim.generation += 1
+        generation = sim.generation
         for observe in sim.observers:  # none was due before this update (the kernel stopped at the first due)
             observe(d)
-        return k_next, why not in (DONE, DUE)
+        # the monitor looks where the kernel saw something new, or an observer wrote a new state (a perturbation)
+        return k_next, why not in (DONE, DUE) or sim.generation != generation
 
 
 def bind(sim: Simulation) -> CompiledServo | None:

@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 
 from arms_bt.execution.mechanisms import Mechanisms
 from arms_bt.execution.payload import PayloadCompensation
+from arms_bt.execution.servo import bind
 from arms_bt.scene.model import GRIP_OPEN, SceneModel
 from arms_bt.world.pose import Mat4, rot_z
 
@@ -44,7 +45,7 @@ class Simulation:
         self.trace: Callable[[int, NDArray[np.float64], NDArray[np.float64]], None] | None = None
         self.payload = PayloadCompensation(scene)  # the arm controllers' feed-forward for what the hands hold
         self._pace: tuple[float, float] | None = None  # (sim time, wall time) at which real-time pacing began
-        self._servo: CompiledServo | Literal[False] | None = None  # the compiled servo loop (False: not here), bound on first use
+        self._servo: CompiledServo | Literal[False] | None = None  # the compiled servo loop (False: not here)
         self._index_touch()
         self._place_seeded(np.random.default_rng(seed))
         for arm in scene.arms.values():
@@ -54,6 +55,7 @@ class Simulation:
             self.data.ctrl[arm.grip_ctrl] = GRIP_OPEN
         mujoco.mj_forward(self.model, self.data)
         self.run(SETTLE_TIME)
+        self._servo = False if self._mechanised else (bind(self) or False)  # bound with the simulation, not in its first motion
 
     @property
     def time(self) -> float:
@@ -117,10 +119,8 @@ class Simulation:
         pair or warning, every joint of ``q_idx`` within ``bound`` of its sample. Where the last update ends a run of
         such updates (False), the monitor's check would give what it gave before the first.
         """
-        if self._servo is None and not self._mechanised:
-            from arms_bt.execution.servo import bind
-
-            self._servo = bind(self) or False
+        if self._servo is None:
+            self._servo = False if self._mechanised else (bind(self) or False)
         if self._servo and self._pace is None:
             due = np.inf  # the first time an observer must see the state (one without a ``due`` sees every update)
             for observe in self.observers:
