@@ -5,7 +5,7 @@ them, plus the monitor's check after each. :class:`CompiledServo` runs the updat
 monitor in compiled code instead (see ``servo_kernel``): the same writes, the same MuJoCo calls, the same state
 after each update. It needs four things that MuJoCo's Python bindings do not hand out, and checks each once
 against what the bindings say before it is used; where any check fails (another MuJoCo layout, no library file
-found) :func:`bind` gives None and the Python loop runs as before:
+found; or ``ARMS_BT_SERVO=python`` in the environment) :func:`bind` gives None and the Python loop runs as before:
 
 - the C addresses of ``mj_step`` and ``mj_jac``, from the library file that the bindings load;
 - ``mjData.ncon`` (and ``ne, nf, nl, nefc`` after it, to check the place): the first field after the timers;
@@ -17,6 +17,7 @@ found) :func:`bind` gives None and the Python loop runs as before:
 from __future__ import annotations
 
 import ctypes
+import os
 from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -126,7 +127,10 @@ class CompiledServo:
 
 
 def bind(sim: Simulation) -> CompiledServo | None:
-    """The compiled servo for ``sim``, or None where MuJoCo's memory is not laid out as the kernel reads it."""
+    """The compiled servo for ``sim``, or None where MuJoCo's memory is not laid out as the kernel reads it (or
+    ``ARMS_BT_SERVO=python`` asks for the Python loop)."""
+    if os.environ.get("ARMS_BT_SERVO") == "python":
+        return None
     functions = _functions()
     if functions is None or not all(functions):
         return None

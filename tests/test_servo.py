@@ -1,0 +1,83 @@
+"""The compiled servo loop (arms_bt/execution/servo.py): the same motion as the Python loop, the same stops."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from arms_bt.errors import TaskFailed
+from arms_bt.execution.perturb import Perturbation
+from arms_bt.reasons import Reason
+from arms_bt.session import Request, Session
+
+ROOT = Path(__file__).resolve().parents[1]
+PICK_PLACE = ROOT / "tasks" / "pick_place.task"
+DROP = "open:all@before=place(block, tray)/MOVE ARM USING PLAN+0.5"
+
+
+def _run(scene, monkeypatch, seed: int, compiled: bool, *perturb: str, **options: bool) -> Session:
+    if compiled:
+        monkeypatch.delenv("ARMS_BT_SERVO", raising=False)
+    else:
+        monkeypatch.setenv("ARMS_BT_SERVO", "python")
+    request = Request(PICK_PLACE, None, seed, 0.003, perturb=tuple(Perturbation.parse(p) for p in perturb), **options)
+    session = Session(request, "run", scenes={ROOT / "models" / "scenes" / "tabletop.xml": scene})
+    try:
+        session.run()
+    except TaskFailed:
+        pass
+    assert bool(session.sim._servo) is compiled  # the loop this run was meant to take
+    return session
+
+
+def _same(a: Session, b: Session) -> None:
+    ra, rb = a.report, b.report
+    assert ra.status == rb.status
+    assert ra.events == rb.events and ra.outcomes == rb.outcomes and ra.recoveries == rb.recoveries
+    assert ra.simulated_time == rb.simulated_time
+    assert np.array_equal(a.sim.data.qpos, b.sim.data.qpos) and np.array_equal(a.sim.data.qvel, b.sim.data.qvel)
+
+
+def test_the_compiled_servo_reaches_the_python_loops_state_bit_for_bit(scene, monkeypatch):
+    compiled, python = _run(scene, monkeypatch, 2, True), _run(scene, monkeypatch, 2, False)
+    assert compiled.report.status == "success"
+    _same(compiled, python)
+
+
+def test_a_drop_under_the_compiled_servo_is_stopped_where_the_python_loop_stops_it(scene, monkeypatch):
+    # the fingers open from a perturbation observer's due time, the kernel hands back at the contact pairs' change
+    compiled = _run(scene, monkeypatch, 0, True, DROP, recovery=False)
+    python = _run(scene, monkeypatch, 0, False, DROP, recovery=False)
+    assert compiled.report.failure["reason"] == Reason.LOST_GRASP.value
+    _same(compiled, python)
+
+
+def test_without_the_compiled_servo_the_python_loop_runs_the_task(scene, monkeypatch):
+    session = _run(scene, monkeypatch, 1, False)
+    assert session.report.status == "success"
+
+
+def test_the_kernel_reads_index_arrays_of_any_integer_type(scene, monkeypatch):
+    # MuJoCo's address arrays are int32; the ahead-of-time kernel reads int64 (servo.run converts)
+    monkeypatch.delenv("ARMS_BT_SERVO", raising=False)
+    from arms_bt.execution.sim import Simulation
+
+    sim = Simulation(scene, 0)
+    arm = scene.arms["left"]
+    q0 = sim.data.qpos[arm.qpos_adr].copy()
+    samples = np.ascontiguousarray(np.tile(q0, (3, 1)))
+    k, look = sim.servo(samples, 0, 3, arm.ctrl_adr.astype(np.int32), 5, arm.qpos_adr.astype(np.int32), 0.25)
+    assert (k, look) == (3, False) and sim.steps > 0
+    assert np.max(np.abs(sim.data.qpos[arm.qpos_adr] - q0)) < 0.01  # held where it was
+
+
+def test_the_kernel_hands_back_at_a_tracking_lag(scene, monkeypatch):
+    monkeypatch.delenv("ARMS_BT_SERVO", raising=False)
+    from arms_bt.execution.sim import Simulation
+
+    sim = Simulation(scene, 0)
+    arm = scene.arms["left"]
+    samples = np.ascontiguousarray(np.tile(sim.data.qpos[arm.qpos_adr] + 0.1, (5, 1)))  # 0.1 rad ahead of every joint
+    k, look = sim.servo(samples, 0, 5, arm.ctrl_adr, 5, arm.qpos_adr, 0.05)
+    assert (k, look) == (1, True)  # after the first update: the joints lag their samples by more than the bound
