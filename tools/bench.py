@@ -382,7 +382,8 @@ def bench_pick_place(seeds: list[int], monitor_off: bool = False) -> None:
 
 
 def _mj_step_share(seed: int) -> None:
-    """One execution in this process, mujoco.mj_step timed inside it: the ceiling of the ratio to bare stepping."""
+    """One execution in this process, MuJoCo timed inside it (mujoco.mj_step and the compiled servo's runs, which
+    call MuJoCo's mj_step and mj_jac and little else): the ceiling of the ratio to bare stepping."""
     import mujoco
 
     from arms_bt.execution.sim import Simulation
@@ -401,15 +402,30 @@ def _mj_step_share(seed: int) -> None:
         t0 = time.perf_counter()
         real(m, d, nstep)
         spent[0] += time.perf_counter() - t0
-        spent[1] += nstep
 
     mujoco.mj_step = timed
+    servo = sim._servo
+    if servo:
+        kernel = servo._kernel
+
+        def timed_kernel(*args):  # type: ignore[no-untyped-def]
+            t0 = time.perf_counter()
+            try:
+                return kernel(*args)
+            finally:
+                spent[0] += time.perf_counter() - t0
+
+        servo._kernel = timed_kernel
+    steps = sim.steps
     try:
         t0 = time.perf_counter()
         tick_to_end(root, executor)
         wall = time.perf_counter() - t0
     finally:
         mujoco.mj_step = real
+        if servo:
+            servo._kernel = kernel
+    spent[1] = sim.steps - steps
     bare_sim = Simulation(sim.scene, seed)
     t0 = time.perf_counter()
     real(bare_sim.model, bare_sim.data, nstep=spent[1])
