@@ -27,7 +27,7 @@ def _run(scene, monkeypatch, seed: int, compiled: bool, *perturb: str, **options
         session.run()
     except TaskFailed:
         pass
-    assert bool(session.sim._servo) is compiled  # the loop this run was meant to take
+    assert session.sim.compiled is compiled  # the loop this run was meant to take
     return session
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import copy
 import time
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -45,7 +45,7 @@ class Simulation:
         self.trace: Callable[[int, NDArray[np.float64], NDArray[np.float64]], None] | None = None
         self.payload = PayloadCompensation(scene)  # the arm controllers' feed-forward for what the hands hold
         self._pace: tuple[float, float] | None = None  # (sim time, wall time) at which real-time pacing began
-        self._servo: CompiledServo | Literal[False] | None = None  # the compiled servo loop (False: not here)
+        self._servo: CompiledServo | None = None  # the compiled servo loop (None: not here)
         self._index_touch()
         self._place_seeded(np.random.default_rng(seed))
         for arm in scene.arms.values():
@@ -55,7 +55,13 @@ class Simulation:
             self.data.ctrl[arm.grip_ctrl] = GRIP_OPEN
         mujoco.mj_forward(self.model, self.data)
         self.run(SETTLE_TIME)
-        self._servo = False if self._mechanised else (bind(self) or False)  # bound with the simulation, not in its first motion
+        # bound with the simulation, not in its first motion; none where mechanisms act between physics steps
+        self._servo = None if self._mechanised else bind(self)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether servo updates can run compiled here (arms_bt/execution/servo.py), not only in Python."""
+        return self._servo is not None
 
     @property
     def time(self) -> float:
@@ -119,9 +125,7 @@ class Simulation:
         pair or warning, every joint of ``q_idx`` within ``bound`` of its sample. Where the last update ends a run of
         such updates (False), the monitor's check would give what it gave before the first.
         """
-        if self._servo is None:
-            self._servo = False if self._mechanised else (bind(self) or False)
-        if self._servo and self._pace is None:
+        if self._servo is not None and self._pace is None:
             due = np.inf  # the first time an observer must see the state (one without a ``due`` sees every update)
             for observe in self.observers:
                 when = getattr(observe, "due", None)
