@@ -71,6 +71,12 @@ def _locked(args: argparse.Namespace, summary: Callable[[Report], None], failure
 
     save(report)
     state = _State()
+
+    def fatal(text: str) -> None:  # MuJoCo failed inside the compiled servo: the process ends after this (servo.FATAL)
+        state.code, state.exc, state.message = EXIT_INTERNAL, None, f"internal error: MuJoCo: {text.splitlines()[0]}"
+        _finish(state, report, args.report, writes)
+
+    state.fatal = fatal
     if args.rerun is not None and not args.spawn:  # opened at once; a viewer (--spawn) may take seconds to start
         state.recorder = _recorder(args)
     while True:  # at most one Interrupted is ever raised (interrupts.py): wherever it lands, clean-up runs once
@@ -108,6 +114,7 @@ class _State:
     exc: Exception | None = None
     session: Session | None = None
     recorder: Recorder | None = None
+    fatal: Callable[[str], None] | None = None  # what to do if MuJoCo fails inside the compiled servo
 
 
 def _work(args: argparse.Namespace, report: Report, state: _State, save: Callable[[Report], None]) -> int:
@@ -123,10 +130,17 @@ def _work(args: argparse.Namespace, report: Report, state: _State, save: Callabl
                           perturb=tuple(getattr(args, "perturb", ())), monitor=getattr(args, "monitor", "on") == "on",
                           recovery=getattr(args, "recovery", "on") == "on")
         state.session = Session(request, args.command, report=report, recorder=state.recorder, on_phase=save)
-        if args.command == "verify":
-            state.session.verify()
-        else:
-            state.session.run()
+        from arms_bt.execution import servo
+
+        assert state.fatal is not None
+        servo.FATAL.append(state.fatal)
+        try:
+            if args.command == "verify":
+                state.session.verify()
+            else:
+                state.session.run()
+        finally:
+            servo.FATAL.remove(state.fatal)
         return EXIT_OK
     except TaskFailed as exc:
         state.exc = exc

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -81,3 +84,69 @@ def test_the_kernel_hands_back_at_a_tracking_lag(scene, monkeypatch):
     samples = np.ascontiguousarray(np.tile(sim.data.qpos[arm.qpos_adr] + 0.1, (5, 1)))  # 0.1 rad ahead of every joint
     k, look = sim.servo(samples, 0, 5, arm.ctrl_adr, 5, arm.qpos_adr, 0.05)
     assert (k, look) == (1, True)  # after the first update: the joints lag their samples by more than the bound
+
+
+_FATAL = """
+import ctypes, sys, mujoco
+from arms_bt.execution import servo
+xml = '<mujoco><size memory="20K"/><worldbody><geom type="plane" size="1 1 .1"/>' + ''.join(
+    f'<body pos="{0.01 * i} 0 {0.05 + 0.02 * i}"><freejoint/><geom type="box" size=".05 .05 .05"/></body>' for i in range(30)
+) + '</worldbody></mujoco>'
+m = mujoco.MjModel.from_xml_string(xml)
+d = mujoco.MjData(m)
+step, _ = servo._functions()
+servo.FATAL.append(lambda text: open(sys.argv[1], "w").write(text))
+try:
+    mujoco.mj_step(m, d)  # through the bindings: their FatalError, as before
+except mujoco.FatalError:
+    print("FatalError")
+ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)(step)(m._address, d._address)  # as the kernel calls it
+print("went on")
+"""
+
+
+def test_a_mujoco_error_inside_the_kernel_runs_the_last_hooks_and_exits_as_an_internal_error(tmp_path):
+    # MuJoCo's own handler would end the process at once (exit 1) with nothing written
+
+    marker = tmp_path / "fatal.txt"
+    p = subprocess.run([sys.executable, "-c", _FATAL, str(marker)], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert p.returncode == 3
+    assert p.stdout.split() == ["FatalError"]  # the bindings' error unchanged; nothing after the raw call's error
+    assert "stack overflow" in marker.read_text()  # the hook ran (the command line's writes the final report there)
+    assert "arms-bt: internal error: MuJoCo: mj_stackAlloc: out of memory" in p.stderr
+
+
+_RUN_MEETS_A_FATAL_ERROR = """
+import ctypes, sys, mujoco
+from arms_bt.execution import servo
+xml = '<mujoco><size memory="20K"/><worldbody><geom type="plane" size="1 1 .1"/>' + ''.join(
+    f'<body pos="{0.01 * i} 0 {0.05 + 0.02 * i}"><freejoint/><geom type="box" size=".05 .05 .05"/></body>' for i in range(30)
+) + '</worldbody></mujoco>'
+m = mujoco.MjModel.from_xml_string(xml)
+d = mujoco.MjData(m)
+
+def run(self, *args):  # the kernel's first call meets a MuJoCo error (a stack overflow), raw as the kernel calls MuJoCo
+    ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)(servo._functions()[0])(m._address, d._address)
+
+servo.CompiledServo.run = run
+from arms_bt.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_a_run_whose_kernel_meets_a_mujoco_error_leaves_its_report_and_recording(tmp_path):
+
+    report, rrd = tmp_path / "r.json", tmp_path / "r.rrd"
+    args = ["run", str(PICK_PLACE), "--seed", "0", "--report", str(report), "--rerun", str(rrd)]
+    p = subprocess.run([sys.executable, "-c", _RUN_MEETS_A_FATAL_ERROR, *args], capture_output=True, text=True, cwd=ROOT,
+                       timeout=300)
+    assert p.returncode == 3, p.stderr
+    r = json.loads(report.read_text())
+    assert r["status"] == "error" and r["error"].startswith("internal error: MuJoCo: mj_stackAlloc: out of memory")
+    import warnings
+
+    from rerun.chunk import RrdReader
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # rerun warns of a file with no footer (a process that died writing it)
+        assert RrdReader(str(rrd)).recordings()  # closed with its footer

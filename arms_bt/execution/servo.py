@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import ctypes
 import os
+import sys
+from collections.abc import Callable
 from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -37,13 +39,58 @@ __all__ = ["CompiledServo", "bind"]
 DONE, PAIRS, WARNING, TRACKING, DUE = 0, 1, 2, 3, 4  # why the kernel's run of updates stopped (servo_kernel.servo)
 
 
+EXIT_INTERNAL = 3  # the command line's exit status for an internal error (arms_bt/cli.py)
+FATAL: list[Callable[[str], None]] = []  # run with MuJoCo's message when it fails fatally inside the kernel, then exit
+
+
+class _LogMessage(ctypes.Structure):  # the leading fields of MuJoCo's mjLogMessage (mjtype.h)
+    _fields_ = [("level", ctypes.c_int), ("topic", ctypes.c_int), ("subject", ctypes.c_char * 1024)]
+
+
+_LOG_HANDLER = ctypes.CFUNCTYPE(None, ctypes.POINTER(_LogMessage))
+_LOG_ERROR = 3  # mjLOG_ERROR
+_handlers: list[object] = []  # the installed handler and the one before it (kept referenced)
+
+
+def _install_log_handler(lib: ctypes.CDLL) -> None:
+    """MuJoCo's global log handler, for what it says inside the kernel (calls through the bindings have their own).
+
+    MuJoCo's own handler ends the process at an error (a stack overflow, say) without a word to Python, and an
+    error handler must not return; this one first runs FATAL (the command line's: hold the arms, close the
+    recording, write the final report saying why), then exits with EXIT_INTERNAL. Warnings go to the handler
+    that was there before.
+    """
+    set_handler = lib.mju_setLogHandler
+    set_handler.restype, set_handler.argtypes = ctypes.c_void_p, [ctypes.c_void_p]
+
+    def handle(message: ctypes._Pointer[_LogMessage]) -> None:
+        if message.contents.level != _LOG_ERROR:
+            previous(message)
+            return
+        text = message.contents.subject.decode(errors="replace")
+        for hook in FATAL:
+            try:
+                hook(text)
+            except BaseException:  # noqa: BLE001 - nothing may keep the process from ending here
+                pass
+        print(f"arms-bt: internal error: MuJoCo: {text}", file=sys.stderr, flush=True)
+        os._exit(EXIT_INTERNAL)
+
+    ours = _LOG_HANDLER(handle)
+    previous = _LOG_HANDLER(set_handler(ctypes.cast(ours, ctypes.c_void_p)))
+    _handlers.extend((ours, previous))
+
+
 @cache
 def _functions() -> tuple[int, int] | None:
-    """The addresses of mj_step and mj_jac in the MuJoCo library that the bindings use (None: no library file)."""
+    """The addresses of mj_step and mj_jac in the MuJoCo library that the bindings use (None: no library file);
+    MuJoCo's log handler is ours from then on (_install_log_handler)."""
     for path in sorted(Path(mujoco.__file__).parent.glob("libmujoco*")):
         try:
             lib = ctypes.CDLL(str(path))  # already loaded by the bindings: the same library, not a second copy
-            return (ctypes.cast(lib.mj_step, ctypes.c_void_p).value or 0, ctypes.cast(lib.mj_jac, ctypes.c_void_p).value or 0)
+            functions = (ctypes.cast(lib.mj_step, ctypes.c_void_p).value or 0, ctypes.cast(lib.mj_jac, ctypes.c_void_p).value or 0)
+            _install_log_handler(lib)
+            return functions
         except (OSError, AttributeError):
             continue
     return None
