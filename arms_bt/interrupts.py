@@ -14,6 +14,9 @@ with that status: during a run the report on disk says ``interrupted`` until
 the final one replaces it (arms_bt/observe/outputs.py).
 
 Exit status: 128 + the signal's number, 130 for SIGINT, 143 for SIGTERM.
+
+``last_words`` are run by code that must end the process at once where no exception can be raised (a MuJoCo
+error inside the compiled servo: arms_bt/execution/servo.py), each with the reason, before it exits.
 """
 
 from __future__ import annotations
@@ -23,12 +26,13 @@ import os
 import signal
 import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from types import FrameType
 
-__all__ = ["Interrupted", "deferred", "exit_status", "finish", "install", "received", "release", "signal_name"]
+__all__ = ["Interrupted", "deferred", "exit_status", "finish", "install", "last_words", "received", "release", "signal_name"]
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
+last_words: list[Callable[[str], None]] = []  # the command line's clean-up where the process must end at once
 
 
 class Interrupted(KeyboardInterrupt):

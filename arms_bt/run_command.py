@@ -72,24 +72,27 @@ def _locked(args: argparse.Namespace, summary: Callable[[Report], None], failure
     save(report)
     state = _State()
 
-    def fatal(text: str) -> None:  # MuJoCo failed inside the compiled servo: the process ends after this (servo.FATAL)
+    def last_words(text: str) -> None:  # MuJoCo failed inside the compiled servo: the process ends after this
         state.code, state.exc, state.message = EXIT_INTERNAL, None, f"internal error: MuJoCo: {text.splitlines()[0]}"
         _finish(state, report, args.report, writes)
 
-    state.fatal = fatal
     if args.rerun is not None and not args.spawn:  # opened at once; a viewer (--spawn) may take seconds to start
         state.recorder = _recorder(args)
-    while True:  # at most one Interrupted is ever raised (interrupts.py): wherever it lands, clean-up runs once
-        try:
-            if state.code is None:
-                state.code = _work(args, report, state, save)
-            with interrupts.deferred():
-                state.code = _finish(state, report, args.report, writes)
-                interrupts.finish()
-            break
-        except KeyboardInterrupt as exc:
-            if state.code is None or state.code < 128:
-                state.code = interrupts.exit_status(exc)
+    interrupts.last_words.append(last_words)
+    try:
+        while True:  # at most one Interrupted is ever raised (interrupts.py): wherever it lands, clean-up runs once
+            try:
+                if state.code is None:
+                    state.code = _work(args, report, state, save)
+                with interrupts.deferred():
+                    state.code = _finish(state, report, args.report, writes)
+                    interrupts.finish()
+                break
+            except KeyboardInterrupt as exc:
+                if state.code is None or state.code < 128:
+                    state.code = interrupts.exit_status(exc)
+    finally:
+        interrupts.last_words.remove(last_words)
     code = state.code
     if code == EXIT_OK:
         _print_ok(args, report, summary)
@@ -114,7 +117,6 @@ class _State:
     exc: Exception | None = None
     session: Session | None = None
     recorder: Recorder | None = None
-    fatal: Callable[[str], None] | None = None  # what to do if MuJoCo fails inside the compiled servo
 
 
 def _work(args: argparse.Namespace, report: Report, state: _State, save: Callable[[Report], None]) -> int:
@@ -130,17 +132,10 @@ def _work(args: argparse.Namespace, report: Report, state: _State, save: Callabl
                           perturb=tuple(getattr(args, "perturb", ())), monitor=getattr(args, "monitor", "on") == "on",
                           recovery=getattr(args, "recovery", "on") == "on")
         state.session = Session(request, args.command, report=report, recorder=state.recorder, on_phase=save)
-        from arms_bt.execution import servo
-
-        assert state.fatal is not None
-        servo.FATAL.append(state.fatal)
-        try:
-            if args.command == "verify":
-                state.session.verify()
-            else:
-                state.session.run()
-        finally:
-            servo.FATAL.remove(state.fatal)
+        if args.command == "verify":
+            state.session.verify()
+        else:
+            state.session.run()
         return EXIT_OK
     except TaskFailed as exc:
         state.exc = exc

@@ -86,7 +86,8 @@ def test_the_kernel_hands_back_at_a_tracking_lag(scene, monkeypatch):
     assert (k, look) == (1, True)  # after the first update: the joints lag their samples by more than the bound
 
 
-_FATAL = """
+# a model whose arena is too small for its first narrow phase: mj_step stops with MuJoCo's stack overflow error
+_TINY = """
 import ctypes, sys, mujoco
 from arms_bt.execution import servo
 xml = '<mujoco><size memory="20K"/><worldbody><geom type="plane" size="1 1 .1"/>' + ''.join(
@@ -94,8 +95,12 @@ xml = '<mujoco><size memory="20K"/><worldbody><geom type="plane" size="1 1 .1"/>
 ) + '</worldbody></mujoco>'
 m = mujoco.MjModel.from_xml_string(xml)
 d = mujoco.MjData(m)
+"""
+
+_FATAL = _TINY + """
+from arms_bt import interrupts
 step, _ = servo._functions()
-servo.FATAL.append(lambda text: open(sys.argv[1], "w").write(text))
+interrupts.last_words.append(lambda text: open(sys.argv[1], "w").write(text))
 try:
     mujoco.mj_step(m, d)  # through the bindings: their FatalError, as before
 except mujoco.FatalError:
@@ -107,7 +112,6 @@ print("went on")
 
 def test_a_mujoco_error_inside_the_kernel_runs_the_last_hooks_and_exits_as_an_internal_error(tmp_path):
     # MuJoCo's own handler would end the process at once (exit 1) with nothing written
-
     marker = tmp_path / "fatal.txt"
     p = subprocess.run([sys.executable, "-c", _FATAL, str(marker)], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert p.returncode == 3
@@ -116,14 +120,7 @@ def test_a_mujoco_error_inside_the_kernel_runs_the_last_hooks_and_exits_as_an_in
     assert "arms-bt: internal error: MuJoCo: mj_stackAlloc: out of memory" in p.stderr
 
 
-_RUN_MEETS_A_FATAL_ERROR = """
-import ctypes, sys, mujoco
-from arms_bt.execution import servo
-xml = '<mujoco><size memory="20K"/><worldbody><geom type="plane" size="1 1 .1"/>' + ''.join(
-    f'<body pos="{0.01 * i} 0 {0.05 + 0.02 * i}"><freejoint/><geom type="box" size=".05 .05 .05"/></body>' for i in range(30)
-) + '</worldbody></mujoco>'
-m = mujoco.MjModel.from_xml_string(xml)
-d = mujoco.MjData(m)
+_RUN_MEETS_A_FATAL_ERROR = _TINY + """
 
 def run(self, *args):  # the kernel's first call meets a MuJoCo error (a stack overflow), raw as the kernel calls MuJoCo
     ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)(servo._functions()[0])(m._address, d._address)

@@ -40,17 +40,17 @@ class PayloadCompensation:
         self.held: dict[str, str] = {}  # arm -> the object it compensates for now
         self._cleared: set[str] = set()  # arms whose applied forces this controller has set to zero since they last held
         self._reading: tuple[tuple[str, str], ...] | None = None  # the tactile reading that the plan below was made for
-        self._plan: list[tuple[slice | np.ndarray, np.ndarray, int, int, np.ndarray]] = []  # (dofs, dof_adr, root, hand, weight)
-        self._arrays = (np.zeros((0, 2), dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 0), dtype=np.int64))
+        # the plan, a row per compensating hand: (object's root body, hand's body), weight [N], the arm's dofs
+        self._plan = (np.zeros((0, 2), dtype=np.int64), np.zeros((0, 3)), np.zeros((0, 0), dtype=np.int64))
 
     def __call__(self, sim: Simulation) -> None:
         self._follow(sim)
         model, data = sim.model, sim.data
-        for dofs, adr, root, hand, weight in self._plan:
+        for (root, hand), weight, dofs in zip(*self._plan):
             # the hand's Jacobian at the object's centre of mass: the object is carried by the hand, not jointed to it
             mujoco.mj_jac(model, data, self._jac, None, data.subtree_com[root], hand)
             # the weight [N] held up (the Jacobian's columns copied out as before, so that the product rounds the same)
-            data.qfrc_applied[dofs] = self._jac[:, adr].T @ weight
+            data.qfrc_applied[dofs] = self._jac[:, dofs].T @ weight
 
     def _follow(self, sim: Simulation) -> None:
         reading = sim.held()
@@ -60,11 +60,11 @@ class PayloadCompensation:
     def plan_arrays(self, sim: Simulation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The plan for what the hands hold now, for the compiled servo (servo_kernel.servo's pay_i, pay_w, pay_adr)."""
         self._follow(sim)
-        return self._arrays
+        return self._plan
 
     def _replan(self, sim: Simulation, reading: tuple[tuple[str, str], ...]) -> None:
         held = dict(reading)  # arm -> object
-        self._reading, self._plan = reading, []
+        self._reading, plan = reading, []
         for arm in self.scene.arms:
             dofs = self._dofs[arm]
             name = held.get(arm)
@@ -75,8 +75,6 @@ class PayloadCompensation:
                 continue
             self._cleared.discard(arm)
             self.held[arm] = name
-            self._plan.append((dofs, self.scene.arms[arm].dof_adr, self._root[name], self._hand[arm], self._weight[name]))
-        plan = self._plan
-        self._arrays = (np.array([(root, hand) for _, _, root, hand, _ in plan], dtype=np.int64).reshape(-1, 2),
-                        np.array([w for *_, w in plan], dtype=np.float64).reshape(-1, 3),
-                        np.array([adr for _, adr, *_ in plan], dtype=np.int64) if plan else np.zeros((0, 0), dtype=np.int64))
+            plan.append(((self._root[name], self._hand[arm]), self._weight[name], self.scene.arms[arm].dof_adr))
+        self._plan = (np.array([p[0] for p in plan], dtype=np.int64).reshape(-1, 2), np.array([p[1] for p in plan]).reshape(-1, 3),
+                      np.array([p[2] for p in plan], dtype=np.int64).reshape(len(plan), -1) if plan else np.zeros((0, 0), dtype=np.int64))

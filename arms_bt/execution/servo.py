@@ -19,7 +19,6 @@ from __future__ import annotations
 import ctypes
 import os
 import sys
-from collections.abc import Callable
 from functools import cache
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -28,6 +27,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from arms_bt import interrupts
 from arms_bt.errors import ArmsBtError
 from arms_bt.planning.compiled import kernel
 
@@ -40,7 +40,6 @@ DONE, PAIRS, WARNING, TRACKING, DUE = 0, 1, 2, 3, 4  # why the kernel's run of u
 
 
 EXIT_INTERNAL = 3  # the command line's exit status for an internal error (arms_bt/cli.py)
-FATAL: list[Callable[[str], None]] = []  # run with MuJoCo's message when it fails fatally inside the kernel, then exit
 
 
 class _LogMessage(ctypes.Structure):  # the leading fields of MuJoCo's mjLogMessage (mjtype.h)
@@ -56,9 +55,9 @@ def _install_log_handler(lib: ctypes.CDLL) -> None:
     """MuJoCo's global log handler, for what it says inside the kernel (calls through the bindings have their own).
 
     MuJoCo's own handler ends the process at an error (a stack overflow, say) without a word to Python, and an
-    error handler must not return; this one first runs FATAL (the command line's: hold the arms, close the
-    recording, write the final report saying why), then exits with EXIT_INTERNAL. Warnings go to the handler
-    that was there before.
+    error handler must not return; this one first runs interrupts.last_words (the command line's: hold the arms,
+    close the recording, write the final report saying why), then exits with EXIT_INTERNAL. Warnings go to the
+    handler that was there before.
     """
     set_handler = lib.mju_setLogHandler
     set_handler.restype, set_handler.argtypes = ctypes.c_void_p, [ctypes.c_void_p]
@@ -68,7 +67,7 @@ def _install_log_handler(lib: ctypes.CDLL) -> None:
             previous(message)
             return
         text = message.contents.subject.decode(errors="replace")
-        for hook in FATAL:
+        for hook in interrupts.last_words:
             try:
                 hook(text)
             except BaseException:  # noqa: BLE001 - nothing may keep the process from ending here
