@@ -1,9 +1,9 @@
-"""The ``arms-bt`` console script: signal handlers first, then the command line.
+"""The one process entry: the ``arms-bt`` console script and ``python -m arms_bt``.
 
-Nothing but the standard library's ``signal``, ``os`` and ``threading`` is
-imported before the handlers are in place (arms_bt/interrupts.py); a signal
-that arrives before the command's report and recording are open is held and
-honoured as soon as they are.
+Before anything heavy is imported: one BLAS thread (arms_bt/settings.py says why; a caller's own setting is
+kept) and the signal handlers (arms_bt/interrupts.py), so that a signal that arrives before the command's
+report and recording are open is held and honoured as soon as they are. Then the command line
+(arms_bt/commands/cli.py).
 """
 
 from __future__ import annotations
@@ -11,12 +11,13 @@ from __future__ import annotations
 import os
 import sys
 
-from arms_bt import interrupts
+from arms_bt import interrupts, settings
 
 
 def main() -> None:
+    settings.one_blas_thread()
     interrupts.install()
-    from arms_bt.cli import main as cli_main
+    from arms_bt.commands.cli import main as cli_main
 
     code = cli_main()
     recording = sys.modules.get("arms_bt.observe.recording")

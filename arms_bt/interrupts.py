@@ -16,7 +16,7 @@ the final one replaces it (arms_bt/observe/outputs.py).
 Exit status: 128 + the signal's number, 130 for SIGINT, 143 for SIGTERM.
 
 ``last_words`` are run by code that must end the process at once where no exception can be raised (a MuJoCo
-error inside the compiled servo: arms_bt/execution/servo.py), each with the reason, before it exits.
+error inside the compiled servo: arms_bt/physics/servo.py), each with the reason, before it exits.
 """
 
 from __future__ import annotations

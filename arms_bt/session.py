@@ -14,23 +14,23 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+from py_trees.common import Status
 
-from arms_bt.dsl.checker import check_file
-from arms_bt.dsl.expand import expand_task
-from arms_bt.errors import InputError, TaskFailed
+from arms_bt.dsl.load import load_task
+from arms_bt.errors import TaskFailed
 from arms_bt.executive.plan import Failure
 from arms_bt.manipulation.behaviour import Outcome
 from arms_bt.observe.report import Report
+from arms_bt.outcomes import RunPhase, RunStatus
 from arms_bt.reasons import Reason
 
 if TYPE_CHECKING:
-    from arms_bt.dsl.ast import Program, Task
-    from arms_bt.execution.perturb import Perturbation, Perturber
-    from arms_bt.execution.sim import Simulation
     from arms_bt.executive.execute import Executor
     from arms_bt.executive.plan import BehStep, Plan
     from arms_bt.executive.tree import TaskRoot
     from arms_bt.observe.recording import Recorder
+    from arms_bt.physics.perturb import Perturbation, Perturber
+    from arms_bt.physics.sim import Simulation
     from arms_bt.scene.model import SceneModel
 
 
@@ -45,26 +45,9 @@ class Request:
     spawn: bool = False  # or stream it to a live rerun viewer
     realtime: bool = False  # execute no faster than real time
     all_routes: bool = False  # verify every alternative of every choose (a feasibility certificate)
-    perturb: tuple[Perturbation, ...] = ()  # changes to the world during execution (arms_bt/execution/perturb.py)
+    perturb: tuple[Perturbation, ...] = ()  # changes to the world during execution (arms_bt/physics/perturb.py)
     monitor: bool = True  # watch every motion (lost grasp, unplanned contact, tracking) and stop it on a violation
     recovery: bool = True  # after a failure: clear the hand, re-enter the linked group whose fact was lost
-
-
-def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
-    """Checked program, the chosen expanded task and the scene's path; InputError otherwise."""
-    result = check_file(path)
-    if not result.ok:
-        raise InputError(f"{path}: {len(result.diagnostics)} error(s)", diagnostics=result.diagnostics)
-    program, scene = result.program, result.scene
-    assert program is not None and scene is not None  # a clean check has both
-    names = [t.name.text for t in program.tasks]
-    if task is None:
-        if len(names) != 1:
-            raise InputError(f"{path} holds {len(names)} tasks; choose one with --task: {', '.join(names)}")
-        task = names[0]
-    elif task not in names:
-        raise InputError(f"{path} has no task {task!r}; its tasks: {', '.join(names)}")
-    return program, expand_task(program, task), scene.path
 
 
 class Session:
@@ -86,17 +69,17 @@ class Session:
         _, self.task, self.scene_path = load_task(request.path, request.task)
         self.report.task = self.task.name.text
 
-    def _phase(self, phase: str) -> None:
+    def _phase(self, phase: RunPhase) -> None:
         self.report.phase = phase
         if self.on_phase is not None:
             self.on_phase(self.report)
 
     def verify(self) -> tuple[TaskRoot, Plan]:
-        from arms_bt.execution.estimator import Estimator
-        from arms_bt.execution.sim import Simulation
-        from arms_bt.executive.context import PlanningContext
         from arms_bt.executive.tree import compile_task
         from arms_bt.executive.verify import Verifier
+        from arms_bt.physics.estimator import Estimator
+        from arms_bt.physics.sim import Simulation
+        from arms_bt.planning.context import PlanningContext
         from arms_bt.scene.model import SceneModel
 
         t0 = time.perf_counter()
@@ -108,8 +91,8 @@ class Session:
                 self.scenes[self.scene_path] = scene
         self.sim = sim = Simulation(scene, self.request.seed)
         if self.request.perturb:  # checked against the scene and the tree before any planning
-            from arms_bt.execution.perturb import Perturber
             from arms_bt.executive.tree import node_path
+            from arms_bt.physics.perturb import Perturber
 
             self.perturber = Perturber(self.request.perturb, sim, [node_path(n) for n in root.iterate()])
         self.estimator = Estimator(sim, self.request.noise, self.request.seed)
@@ -125,7 +108,7 @@ class Session:
             recorder.log_tree(root, sim.time)
             recorder.sample(sim.data)
             sim.observers.append(recorder)  # (its ``due`` lets the compiled servo step up to its next sample)
-        self._phase("verification")
+        self._phase(RunPhase.VERIFICATION)
         w0 = self.estimator.estimate()
         plan = Verifier(self.ctx).verify(root, w0, all_routes=self.request.all_routes)
         if self.recorder is not None:
@@ -136,9 +119,9 @@ class Session:
         if plan.final is None:
             self.report.set_failure(plan.failure or Failure(root.node_id, Reason.EMPTY_SET, "nothing to verify"))
             raise TaskFailed(f"verification failed at {self._failure_text()}")
-        self.report.status = "success"
+        self.report.status = RunStatus.SUCCESS
         if self.report.command == "verify":
-            self.report.phase = "done"
+            self.report.phase = RunPhase.DONE
         return root, plan
 
     @property
@@ -171,8 +154,8 @@ class Session:
         root, plan = self.verify()
         sim = self.sim
         assert sim is not None
-        self.report.status = "failure"
-        self._phase("execution")
+        self.report.status = RunStatus.FAILURE
+        self._phase(RunPhase.EXECUTION)
         t0 = time.perf_counter()
         if self.request.realtime:
             sim.realtime()
@@ -195,7 +178,7 @@ class Session:
         sim.run(0.5)
         checks = final_check(executor)
         self.report.final_check = [c.as_dict() for c in checks]
-        if status.value != "SUCCESS":
+        if status is not Status.SUCCESS:
             self.report.set_failure(executor.failure or Failure(root.node_id, Reason.NOT_GRASPED, "the tree failed"))
             raise TaskFailed(f"execution failed at {self._failure_text()}")
         bad = next((c for c in checks if not c.outcome.ok), None)
@@ -204,8 +187,8 @@ class Session:
             self.report.set_failure(Failure(bad.node, rejection.reason if rejection else Reason.NOT_SUPPORTED,
                                             f"final check: {bad.outcome.message}"))
             raise TaskFailed(f"final check: {bad.outcome.message}")
-        self.report.status = "success"
-        self.report.phase = "done"
+        self.report.status = RunStatus.SUCCESS
+        self.report.phase = RunPhase.DONE
 
     def _failure_text(self) -> str:
         """The failed node and why; where recovery had re-entered the group at that node, what sent it there."""

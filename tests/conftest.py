@@ -4,7 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pytest
+from arms_bt import settings
+
+settings.one_blas_thread()  # as the console entry does, before NumPy loads (importing arms_bt sets nothing)
+
+import pytest  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLETOP = ROOT / "models" / "scenes" / "tabletop.xml"
@@ -20,7 +24,7 @@ def scene():
 
 @pytest.fixture(scope="session")
 def ctx(scene):
-    from arms_bt.executive.context import PlanningContext
+    from arms_bt.planning.context import PlanningContext
 
     return PlanningContext(scene, seed=0)
 

@@ -15,9 +15,9 @@ import pytest
 
 from arms_bt.dsl.checker import check_source
 from arms_bt.errors import TaskFailed
-from arms_bt.execution.estimator import Estimator
 from arms_bt.executive.worlds import PhysicalWorld
 from arms_bt.manipulation.bimanual import TwoArmMove, TwoHandMember, chain_now
+from arms_bt.physics.estimator import Estimator
 from arms_bt.planning.closed_chain import chain_error
 from arms_bt.reasons import Reason
 from arms_bt.session import Request, Session
@@ -146,7 +146,7 @@ def test_the_hand_to_hand_transform_holds_along_planned_and_executed_closed_chai
 
 
 def test_a_hand_opened_mid_carry_is_a_lost_grasp_of_the_place():
-    from arms_bt.execution.perturb import Perturbation
+    from arms_bt.physics.perturb import Perturbation
 
     opened = Perturbation.parse("open:right@before=place(bar, stand)/MOVE FOR BEHAVIOR+1.0")
     with pytest.raises(TaskFailed) as failed:
@@ -163,7 +163,7 @@ def test_a_hand_opened_mid_carry_is_a_lost_grasp_of_the_place():
 def test_with_recovery_the_failure_says_what_sent_the_group_back_to_the_grasp():
     """Recovery on: the lost grasp re-enters the linked group at bimanual_grasp, whose set is empty with the bar
     now by the stand; the one line that ends the run names that node and what sent the group back there."""
-    from arms_bt.execution.perturb import Perturbation
+    from arms_bt.physics.perturb import Perturbation
 
     opened = Perturbation.parse("open:right@before=place(bar, stand)/MOVE FOR BEHAVIOR+1.0")
     with pytest.raises(TaskFailed) as failed:
@@ -175,10 +175,10 @@ def test_with_recovery_the_failure_says_what_sent_the_group_back_to_the_grasp():
     assert "lost grasp of bar (out of the right hand)" in str(failed.value)
 
 def test_verification_fails_at_the_place_when_the_stand_is_out_of_reach():
-    from arms_bt.executive.context import PlanningContext
+    from arms_bt.dsl.load import load_task
     from arms_bt.executive.tree import compile_task
     from arms_bt.executive.verify import Verifier
-    from arms_bt.session import load_task
+    from arms_bt.planning.context import PlanningContext
     from arms_bt.world.pose import translation
 
     session, _ = _run_verify_only(3)
@@ -263,8 +263,8 @@ def test_where_the_straight_closed_chain_breaks_ompl_plans_the_lift_and_the_carr
 
 
 def test_a_two_arm_leg_beyond_the_joint_range_is_refused_before_anything_moves(runs):
-    from arms_bt.execution.monitor import MotionStopped
-    from arms_bt.execution.sim import Simulation
+    from arms_bt.physics.monitor import MotionStopped
+    from arms_bt.physics.sim import Simulation
 
     scene = runs[SEEDS[0]][0].sim.scene  # type: ignore[union-attr]
     sim = Simulation(scene, 0)

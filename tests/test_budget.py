@@ -7,8 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from arms_bt.cli import main
-from arms_bt.executive.budget import WORK_PER_SECOND, Budget
+from arms_bt.commands.cli import main
+from arms_bt.planning.budget import WORK_PER_SECOND, Budget
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCE = '''scene "tabletop"
@@ -34,7 +34,7 @@ def _verify(task: Path, report: Path, seed: int = 0) -> tuple[int, dict]:
 
 def _verify_under_load(task: Path, report: Path, others: int = 2) -> tuple[int, dict]:
     """_verify with ``others`` verifications running beside it (a loaded machine)."""
-    cmd = [sys.executable, "-m", "arms_bt.cli", "verify", str(ROOT / "tasks" / "regrasp.task"), "--seed", "8"]
+    cmd = [sys.executable, "-m", "arms_bt", "verify", str(ROOT / "tasks" / "regrasp.task"), "--seed", "8"]
     load = [subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) for _ in range(others)]
     try:
         return _verify(task, report)

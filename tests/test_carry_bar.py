@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from arms_bt.execution.sim import Simulation
 from arms_bt.kinematics.ik import ArmIK
+from arms_bt.physics.sim import Simulation
 from arms_bt.scene.model import GRIP_CLOSED, GRIP_OPEN, SceneModel
 from arms_bt.world.pose import translation
 
@@ -66,10 +66,10 @@ def test_both_hands_carry_the_bar_along_a_closed_chain_path_in_physics(carry_bar
     """Both hands close on the bar near its ends; a master-slave path lifts it 15 cm and turns it 0.2 rad; executed
     in MuJoCo, the hand-to-hand transform stays within 10 mm and 3 deg of the one the hands closed at, both hands
     hold the bar all along, and it arrives level."""
-    from arms_bt.execution.estimator import Estimator
     from arms_bt.executive.worlds import PhysicalWorld
     from arms_bt.manipulation.bimanual import TwoArmMove
     from arms_bt.manipulation.phases import BEHAVIOUR_ACCEL, BEHAVIOUR_SPEED, CONTROL_DT
+    from arms_bt.physics.estimator import Estimator
     from arms_bt.planning.closed_chain import ClosedChainPlanner, chain_error
     from arms_bt.planning.collision import ArmsCollisionChecker, Held
     from arms_bt.planning.joint_planner import seed_planning

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from arms_bt.cli import main
+from arms_bt.commands.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 TASK = ROOT / "tasks" / "pick_place.task"

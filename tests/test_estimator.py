@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from arms_bt.execution.estimator import RESTING_LOOKS, Estimator
-from arms_bt.execution.sim import Simulation
+from arms_bt.physics.estimator import RESTING_LOOKS, Estimator
+from arms_bt.physics.sim import Simulation
 
 
 def test_noise_has_the_requested_spread(scene):

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from arms_bt.cli import main
-from arms_bt.evaluation.command import evaluate
+from arms_bt.commands.cli import main
+from arms_bt.evaluation.evaluate import evaluate
 from arms_bt.evaluation.jobs import make_jobs, parse_noises, parse_seeds
 from arms_bt.evaluation.pool import LocalPool
 from arms_bt.evaluation.runner import VOLATILE_FIELDS, comparable_row, report_fields
@@ -29,13 +29,13 @@ SEEDS = (3, 7)
 
 
 def _cli(*args: str, **kwargs) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "arms_bt.cli", *args], capture_output=True, text=True, cwd=ROOT, **kwargs)
+    return subprocess.run([sys.executable, "-m", "arms_bt", *args], capture_output=True, text=True, cwd=ROOT, **kwargs)
 
 
 def _fresh_run(seed: int, tmp: Path) -> tuple[dict, list[int]]:
     """`arms-bt run --report` of one seed in a fresh interpreter: its report and [IK solves, validity checks]."""
     out = tmp / f"run{seed}.json"
-    code = ("import json,sys; from arms_bt.cli import main; from arms_bt.evaluation import runner; "
+    code = ("import json,sys; from arms_bt.commands.cli import main; from arms_bt.evaluation import runner; "
             "runner._install_counters(); c = runner._Counters.active = runner._Counters(); rc = main(sys.argv[1:]); "
             "print(json.dumps([c.ik_solves, c.validity_checks])); sys.exit(rc)")
     args = ["run", str(PICK_PLACE), "--seed", str(seed), "--noise", str(NOISE), "--report", str(out)]
@@ -158,7 +158,7 @@ def test_ray_backend_gives_the_rows_of_the_local_pool(local_eval, tmp_path):
 def test_sigint_then_the_same_command_runs_only_the_remaining_jobs(tmp_path):
     out = tmp_path / "out"
     args = ["eval", str(PICK_PLACE), "--seeds", "0-5", "--noise", str(NOISE), "--workers", "1", "--out", str(out)]
-    cmd = [sys.executable, "-m", "arms_bt.cli", *args]
+    cmd = [sys.executable, "-m", "arms_bt", *args]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     results = out / RESULTS
     deadline = time.monotonic() + 60
@@ -260,7 +260,7 @@ def test_eval_into_a_file_instead_of_a_folder_exits_2(tmp_path, capsys):
 
 
 def test_a_second_eval_on_the_same_folder_exits_5_at_once_and_a_read_only_folder_is_refused(tmp_path):
-    from arms_bt.cli import main
+    from arms_bt.commands.cli import main
     from arms_bt.evaluation.store import RESULTS
     from arms_bt.observe.outputs import OutputLock
 

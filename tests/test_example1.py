@@ -16,7 +16,7 @@ from pathlib import Path
 
 from tools_support import load_tool
 
-from arms_bt.cli import main
+from arms_bt.commands.cli import main
 from arms_bt.session import Request, Session
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -70,12 +70,12 @@ def test_linked_backtracks_into_the_grasp_choice(tmp_path):
 
 
 def test_the_first_grasp_leaves_the_wrist_near_its_limits():
-    from arms_bt.execution.estimator import Estimator
-    from arms_bt.execution.sim import Simulation
     from arms_bt.executive.atomic import generate_manipulation_set
-    from arms_bt.executive.budget import Budget
-    from arms_bt.executive.context import PlanningContext
     from arms_bt.manipulation.behaviours import implementation
+    from arms_bt.physics.estimator import Estimator
+    from arms_bt.physics.sim import Simulation
+    from arms_bt.planning.budget import Budget
+    from arms_bt.planning.context import PlanningContext
     from arms_bt.scene.model import SceneModel
 
     scene = SceneModel(SCENE)
@@ -93,13 +93,13 @@ def test_the_first_grasp_leaves_the_wrist_near_its_limits():
 
 def test_from_the_first_grasp_every_roll_that_seats_needs_j7_past_its_limits(tmp_path):
     """The same hold on the driver, remove_nut's set in the construction with j7 left free (-3..3, j6 still cut)."""
-    from arms_bt.execution.estimator import Estimator
-    from arms_bt.execution.sim import Simulation
     from arms_bt.executive.atomic import generate_manipulation_set, move_for_behavior, run_to_end
-    from arms_bt.executive.budget import Budget
-    from arms_bt.executive.context import PlanningContext
     from arms_bt.executive.worlds import ModelWorld
     from arms_bt.manipulation.behaviours import implementation
+    from arms_bt.physics.estimator import Estimator
+    from arms_bt.physics.sim import Simulation
+    from arms_bt.planning.budget import Budget
+    from arms_bt.planning.context import PlanningContext
     from arms_bt.scene.model import SceneModel
 
     grasp = implementation("tool_use_grasp")

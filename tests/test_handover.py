@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from arms_bt.execution.sim import Simulation
 from arms_bt.manipulation.behaviours import implementation
 from arms_bt.manipulation.behaviours.handover import _receiver_grasps
 from arms_bt.manipulation.two_arm_phases import ReleaseWhenHeld
+from arms_bt.physics.sim import Simulation
 from arms_bt.reasons import Reason
 from arms_bt.scene.model import SceneModel
 from arms_bt.session import Request, Session

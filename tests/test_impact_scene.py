@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from arms_bt.errors import InputError
-from arms_bt.execution.sim import Simulation
 from arms_bt.kinematics.ik import ArmIK
+from arms_bt.physics.sim import Simulation
 from arms_bt.planning.collision import ArmCollisionChecker
 from arms_bt.scene.declaration import PoseClass, load_declaration
 from arms_bt.scene.model import SceneModel
@@ -438,7 +438,7 @@ def test_the_nut_moves_on_its_carriers_free_joint_and_a_pose_written_there_place
 
 
 def test_the_estimate_knows_the_nut_exactly_on_its_thread_and_with_noise_once_off(scene):
-    from arms_bt.execution.estimator import Estimator
+    from arms_bt.physics.estimator import Estimator
 
     sim = Simulation(scene, 0)
     estimator = Estimator(sim, 0.003, 0)

@@ -13,12 +13,12 @@ from hypothesis import strategies as st
 from py_trees.common import Status
 
 from arms_bt.dsl.checker import check_file
+from arms_bt.dsl.load import load_task
 from arms_bt.executive import leaves
 from arms_bt.executive.execute import stop_tree
 from arms_bt.executive.tree import compile_task
 from arms_bt.manipulation.behaviour import Outcome
 from arms_bt.reasons import Reason
-from arms_bt.session import load_task
 
 TASKS = sorted((Path(__file__).resolve().parents[1] / "tasks").glob("*.task"))
 TREES = {f"{p.name}:{t.name.text}": load_task(p, t.name.text)[1]  # every task of every file, expanded

@@ -8,12 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-from arms_bt.execution.estimator import Estimator
-from arms_bt.execution.sim import Simulation
 from arms_bt.executive.atomic import generate_manipulation_set
-from arms_bt.executive.budget import Budget
 from arms_bt.manipulation.behaviours import implementation
 from arms_bt.manipulation.sets import load_set
+from arms_bt.physics.estimator import Estimator
+from arms_bt.physics.sim import Simulation
+from arms_bt.planning.budget import Budget
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from arms_bt.cli import main
+from arms_bt.commands.cli import main
 
 TASK = Path(__file__).resolve().parents[1] / "tasks" / "pick_place.task"
 RERUN = shutil.which("rerun") or str(Path(sys.executable).parent / "rerun")
@@ -92,7 +92,7 @@ def test_ctrl_c_in_a_real_run_leaves_report_and_recording(tmp_path):
     import time
 
     rrd, report = tmp_path / "cut.rrd", tmp_path / "cut.json"
-    proc = subprocess.Popen([sys.executable, "-m", "arms_bt.cli", "run", str(TASK), "--realtime", "--rerun", str(rrd),
+    proc = subprocess.Popen([sys.executable, "-m", "arms_bt", "run", str(TASK), "--realtime", "--rerun", str(rrd),
                              "--report", str(report)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and proc.poll() is None:  # the report says when execution begins

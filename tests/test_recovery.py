@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from arms_bt.errors import InputError, TaskFailed
-from arms_bt.execution.perturb import Perturbation
+from arms_bt.physics.perturb import Perturbation
 from arms_bt.reasons import Reason
 from arms_bt.session import Request, Session
 
@@ -158,13 +158,18 @@ def test_a_driver_pushed_along_its_grip_mid_turn_is_a_slip_in_the_hand():
 
 
 
+REGRASP_TRANSIT = "route regrasp/linked/tool_use_grasp(impact) arm right/MOVE ARM USING PLAN"
+
+
 def test_a_hand_stopped_beside_the_standing_driver_backs_out_before_the_new_approach():
-    """Seed 38 at 10 mm: the transit to the driver's handle ends with a finger on the driver (it stands 10 mm from where
-    W_est has it), the monitor stops it; clearing backs the hand out along its approach axis and then lifts it, so the
-    re-planned approach starts clear of the driver (lifting alone left it "in collision with impact at the start")."""
-    session = _run(ROOT / "tasks" / "remove_nut.task", 38, noise=0.01)
+    """The driver, standing where the regrasp route put it, is pushed 5 cm towards the hand 3.7 s into the 4.3 s transit
+    to its handle: the transit ends with a finger on the driver and the monitor stops it; clearing backs the hand out
+    along its approach axis and then lifts it, so the re-planned approach starts clear of the driver (lifting alone left
+    it "in collision with impact at the start"). The perturbation makes the contact happen on any CPU (a seed's noise
+    alone made it happen on one)."""
+    session = _run(ROOT / "tasks" / "remove_nut.task", 38, f"move:impact:-0.05,0,0@before={REGRASP_TRANSIT}+3.7")
     r = session.report
-    stop = _events(session, "unplanned contact: right/finger_a with impact")[0]
+    stop = next(e for e in r.events if e["message"].startswith("unplanned contact: right/finger") and "with impact" in e["message"])
     assert stop["node"].endswith("route regrasp/linked/tool_use_grasp(impact) arm right")
     (cleared,) = _events(session, "recovering: opening the right hand, backing it out")
     assert cleared["time"] == stop["time"]

@@ -12,11 +12,11 @@ from pathlib import Path
 import pydot
 import pytest
 
+from arms_bt.commands import render as render_command
+from arms_bt.dsl.load import load_task
 from arms_bt.errors import InputError
 from arms_bt.executive.tree import BehSeq, compile_task
-from arms_bt.observe import render_command
 from arms_bt.observe.render import KINDS, OUTCOMES, dot_graph, render, to_dot
-from arms_bt.session import load_task
 
 ROOT = Path(__file__).resolve().parents[1]
 PICK_PLACE = ROOT / "tasks" / "pick_place.task"
@@ -233,7 +233,7 @@ def _imported(code: str) -> set[str]:
 PHYSICS = {"mujoco", "ompl", "rerun"}
 RENDER_A_TREE = f"""
 from pathlib import Path
-from arms_bt.session import load_task
+from arms_bt.dsl.load import load_task
 from arms_bt.executive.tree import compile_task
 from arms_bt.observe.render import to_dot
 to_dot(compile_task(load_task(Path({str(PICK_PLACE)!r}), None)[1]), collapse=True)
@@ -241,7 +241,7 @@ to_dot(compile_task(load_task(Path({str(PICK_PLACE)!r}), None)[1]), collapse=Tru
 
 
 def test_render_modules_import_no_physics():
-    assert not _imported("import arms_bt.observe.render, arms_bt.observe.render_command") & PHYSICS
+    assert not _imported("import arms_bt.observe.render, arms_bt.commands.render") & PHYSICS
 
 
 @pytest.fixture(scope="module")

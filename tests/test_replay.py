@@ -11,8 +11,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_replaying_a_runs_commands_through_bare_mj_step_reaches_the_same_final_state(scene, monkeypatch):
     replay = load_tool("replay")
-    from arms_bt.execution.sim import SETTLE_TIME
     from arms_bt.executive import execute
+    from arms_bt.physics.sim import SETTLE_TIME
     from arms_bt.session import Request, Session
 
     monkeypatch.setattr(execute, "tick_to_end", execute.tick_to_end)  # install() patches it; undone after the test

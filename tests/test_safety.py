@@ -114,8 +114,8 @@ def test_a_mujoco_warning_mid_motion_latches_a_stop_with_the_arm_held(verified):
 
 
 def test_the_monitor_names_an_unplanned_contact_and_allows_a_behaviours_own(verified):
-    from arms_bt.execution.monitor import Monitor
-    from arms_bt.manipulation.phases import Watch
+    from arms_bt.physics.monitor import Monitor
+    from arms_bt.physics.watch import Watch
 
     session, step = verified
     sim = session.sim

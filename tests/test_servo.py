@@ -1,4 +1,4 @@
-"""The compiled servo loop (arms_bt/execution/servo.py): the same motion as the Python loop, the same stops."""
+"""The compiled servo loop (arms_bt/physics/servo.py): the same motion as the Python loop, the same stops."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from arms_bt.errors import TaskFailed
-from arms_bt.execution.perturb import Perturbation
+from arms_bt.physics.perturb import Perturbation
 from arms_bt.reasons import Reason
 from arms_bt.session import Request, Session
 
@@ -64,7 +64,7 @@ def test_without_the_compiled_servo_the_python_loop_runs_the_task(scene, monkeyp
 def test_the_kernel_reads_index_arrays_of_any_integer_type(scene, monkeypatch):
     # MuJoCo's address arrays are int32; the ahead-of-time kernel reads int64 (servo.run converts)
     monkeypatch.delenv("ARMS_BT_SERVO", raising=False)
-    from arms_bt.execution.sim import Simulation
+    from arms_bt.physics.sim import Simulation
 
     sim = Simulation(scene, 0)
     arm = scene.arms["left"]
@@ -77,7 +77,7 @@ def test_the_kernel_reads_index_arrays_of_any_integer_type(scene, monkeypatch):
 
 def test_the_kernel_hands_back_at_a_tracking_lag(scene, monkeypatch):
     monkeypatch.delenv("ARMS_BT_SERVO", raising=False)
-    from arms_bt.execution.sim import Simulation
+    from arms_bt.physics.sim import Simulation
 
     sim = Simulation(scene, 0)
     arm = scene.arms["left"]
@@ -89,7 +89,7 @@ def test_the_kernel_hands_back_at_a_tracking_lag(scene, monkeypatch):
 # a model whose arena is too small for its first narrow phase: mj_step stops with MuJoCo's stack overflow error
 _TINY = """
 import ctypes, sys, mujoco
-from arms_bt.execution import servo
+from arms_bt.physics import servo
 xml = '<mujoco><size memory="20K"/><worldbody><geom type="plane" size="1 1 .1"/>' + ''.join(
     f'<body pos="{0.01 * i} 0 {0.05 + 0.02 * i}"><freejoint/><geom type="box" size=".05 .05 .05"/></body>' for i in range(30)
 ) + '</worldbody></mujoco>'
@@ -126,7 +126,7 @@ def run(self, *args):  # the kernel's first call meets a MuJoCo error (a stack o
     ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_void_p)(servo._functions()[0])(m._address, d._address)
 
 servo.CompiledServo.run = run
-from arms_bt.cli import main
+from arms_bt.commands.cli import main
 sys.exit(main(sys.argv[1:]))
 """
 

@@ -11,11 +11,11 @@ from pathlib import Path
 import py_trees
 import pytest
 
-from arms_bt.cli import main
+from arms_bt.commands.cli import main
 from arms_bt.dsl import check_file
+from arms_bt.dsl.load import load_task
 from arms_bt.executive.tree import BehSeq, ChooseNode, compile_task
 from arms_bt.observe.render import render
-from arms_bt.session import load_task
 
 ROOT = Path(__file__).resolve().parents[1]
 TASK_FILES = sorted((ROOT / "tasks").glob("*.task"))

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from arms_bt.cli import main
+from arms_bt.commands.cli import main
 from arms_bt.errors import TaskFailed
 from arms_bt.manipulation.behaviours import implementation
 from arms_bt.reasons import Reason
@@ -113,7 +113,7 @@ def test_no_route_works_when_the_fixture_is_out_of_reach(tmp_path, capsys):
 
 
 def test_remove_nuts_success_test_fails_while_the_nut_is_on_its_thread(scene_impact):
-    from arms_bt.execution.sim import Simulation
+    from arms_bt.physics.sim import Simulation
 
     sim = Simulation(scene_impact, DIRECT_SEED)
     outcome = implementation("remove_nut").success(sim, "right", ("impact", "nut"))

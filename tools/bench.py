@@ -262,8 +262,8 @@ def bench_startup(runs: int) -> None:
     if not runs:
         return
     task = str(ROOT / "tasks" / "pick_place.task")
-    verify = [_process(["-m", "arms_bt.cli", "verify", task, "--seed", str(s)]) for s in range(runs)]
-    check = [_process(["-m", "arms_bt.cli", "check", task]) for _ in range(runs)]
+    verify = [_process(["-m", "arms_bt", "verify", task, "--seed", str(s)]) for s in range(runs)]
+    check = [_process(["-m", "arms_bt", "check", task]) for _ in range(runs)]
     bare = [_process(["-c", "pass"]) for _ in range(runs)]
     deps = [_process(["-c", "import numpy, mujoco, mink, coal, ompl.geometric, toppra, py_trees, lark"]) for _ in range(runs)]
     print(f"start-up, whole processes, median of {runs}:")
@@ -296,7 +296,7 @@ def _run_once(seed: int, rrd: Path | None, monitor: bool = True) -> tuple[dict, 
             args += ["--monitor", "off"]
         cmd = [sys.executable, "-c",
                "import resource,sys; sys.path.insert(0, 'tools'); import replay; replay.install(); "
-               "from arms_bt.cli import main; rc=main(sys.argv[1:]); "
+               "from arms_bt.commands.cli import main; rc=main(sys.argv[1:]); "
                "print('MAXRSS', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss); " + _REPLAY_AFTER + _BARE_AFTER
                + "sys.exit(rc)", *args]
         t0 = time.perf_counter()
@@ -386,9 +386,9 @@ def _mj_step_share(seed: int) -> None:
     call MuJoCo's mj_step and mj_jac and little else): the ceiling of the ratio to bare stepping."""
     import mujoco
 
-    from arms_bt.execution.sim import Simulation
     from arms_bt.executive.execute import Executor, tick_to_end
     from arms_bt.executive.worlds import PhysicalWorld
+    from arms_bt.physics.sim import Simulation
     from arms_bt.session import Request, Session
 
     session = Session(Request(ROOT / "tasks" / "pick_place.task", None, seed, 0.003), "run")

@@ -150,7 +150,7 @@ def main() -> None:
         print(front_end_row(f"tasks/{path.name}", path.read_text(encoding="utf-8"), path, args.repeat))
 
     exe = Path(sys.executable).with_name("arms-bt")
-    command = [str(exe)] if exe.exists() else [sys.executable, "-m", "arms_bt.cli"]
+    command = [str(exe)] if exe.exists() else [sys.executable, "-m", "arms_bt"]
     bare = wall_s([sys.executable, "-c", "pass"], 5)
     print(f"\narms-bt check FILE, a new process, median of 5 (target <= {TARGET_CHECK_S:.0f} s); "
           f"baseline: python -c pass {bare:.3f} s")

@@ -32,7 +32,7 @@ from arms_bt.evaluation.runner import comparable_row  # noqa: E402
 
 def _arms_bt(*args: str) -> tuple[float, subprocess.CompletedProcess]:
     t0 = time.perf_counter()
-    p = subprocess.run([sys.executable, "-m", "arms_bt.cli", *args], capture_output=True, text=True, cwd=ROOT)
+    p = subprocess.run([sys.executable, "-m", "arms_bt", *args], capture_output=True, text=True, cwd=ROOT)
     return time.perf_counter() - t0, p
 
 

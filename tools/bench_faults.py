@@ -70,7 +70,7 @@ def check_seconds(path: Path, repeat: int) -> tuple[float, float, int]:
     for _ in range(repeat):
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        done = subprocess.run([sys.executable, "-m", "arms_bt.entry", "check", str(path)], capture_output=True)
+        done = subprocess.run([sys.executable, "-m", "arms_bt", "check", str(path)], capture_output=True)
         walls.append(time.perf_counter() - t0)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)

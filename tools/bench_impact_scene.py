@@ -19,7 +19,7 @@ sys.path.insert(0, str(ROOT))
 
 import mujoco  # noqa: E402
 
-from arms_bt.execution.sim import Simulation  # noqa: E402
+from arms_bt.physics.sim import Simulation  # noqa: E402
 from arms_bt.scene.model import SceneModel  # noqa: E402
 
 

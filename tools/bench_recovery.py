@@ -32,9 +32,9 @@ import mujoco  # noqa: E402
 
 from arms_bt.errors import TaskFailed  # noqa: E402
 from arms_bt.evaluation.jobs import parse_seeds  # noqa: E402
-from arms_bt.execution import perturb  # noqa: E402
-from arms_bt.execution.perturb import Perturbation  # noqa: E402
-from arms_bt.execution.sim import Simulation  # noqa: E402
+from arms_bt.physics import perturb  # noqa: E402
+from arms_bt.physics.perturb import Perturbation  # noqa: E402
+from arms_bt.physics.sim import Simulation  # noqa: E402
 from arms_bt.session import Request, Session  # noqa: E402
 
 TASK = ROOT / "tasks" / "pick_place.task"

@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from arms_bt.errors import TaskFailed  # noqa: E402
-from arms_bt.execution.sim import Simulation  # noqa: E402
+from arms_bt.physics.sim import Simulation  # noqa: E402
 from arms_bt.scene.model import SceneModel  # noqa: E402
 from arms_bt.session import Request, Session  # noqa: E402
 

@@ -94,7 +94,7 @@ def idle_stepping(seconds: float = 3.0) -> tuple[float, float]:
     simulated seconds per wall second and per CPU second."""
     from pathlib import Path
 
-    from arms_bt.execution.sim import Simulation
+    from arms_bt.physics.sim import Simulation
     from arms_bt.scene.model import SceneModel
 
     sim = Simulation(SceneModel(Path(__file__).resolve().parents[1] / "models" / "scenes" / "tabletop.xml"), 0)

@@ -36,6 +36,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 from lark.lexer import LexerThread
 from lark.parsers.lalr_interactive_parser import InteractiveParser
 
+from arms_bt import settings
 from arms_bt.dsl import ast as a
 from arms_bt.dsl import syntax
 from arms_bt.dsl.braces import BraceScan, scan_braces
@@ -59,9 +60,8 @@ _OPTIONS: dict[str, Any] = {
 
 def parser_cache_file() -> Path:
     """Where lark's analysis of task.lark is kept: named by the grammar, lark's version and Python's."""
-    root = os.environ.get("ARMS_BT_CACHE") or os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "arms_bt")
     tag = hashlib.sha256(_GRAMMAR.read_bytes() + f"{lark.__version__} {sys.version_info[:2]} {sorted(_OPTIONS.items())}".encode())
-    return Path(root) / f"task-lark-{tag.hexdigest()[:16]}.cache"
+    return settings.cache_dir() / f"task-lark-{tag.hexdigest()[:16]}.cache"
 
 
 @functools.lru_cache(maxsize=1)

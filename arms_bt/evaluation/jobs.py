@@ -16,6 +16,8 @@ from pathlib import Path
 from arms_bt import __version__
 from arms_bt.errors import InputError
 
+DEFAULT_TIMEOUT = 300.0  # [s] wall-clock guard per job
+
 MAX_JOBS = 10_000_000
 
 
@@ -93,7 +95,7 @@ def make_jobs(files: list[Path], task: str | None, seeds: list[int], noises: lis
               perturbation: str | None = None) -> list[Job]:
     """Every (file, task, noise, seed): with no ``task``, each task of each file; InputError for a bad file."""
     from arms_bt.dsl.checker import check_file
-    from arms_bt.session import load_task
+    from arms_bt.dsl.load import load_task
 
     jobs: list[Job] = []
     for path in files:

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from arms_bt.evaluation.summary import Group, failure_label
+from arms_bt.outcomes import RunStatus
 
 PLOTS = ("success_vs_noise.png", "verify_times.png", "failure_reasons.png")
 
@@ -50,7 +51,7 @@ def write_plots(rows: Sequence[dict[str, Any]], gs: Sequence[Group], folder: Pat
     fig.savefig(out[1], dpi=100)
     plt.close(fig)
 
-    reasons = Counter(failure_label(r) for r in rows if r["status"] != "success").most_common(10)
+    reasons = Counter(failure_label(r) for r in rows if r["status"] != RunStatus.SUCCESS).most_common(10)
     labels = [textwrap.fill(label, 50, max_lines=3, placeholder=" ...") for label, _ in reasons][::-1]
     lines = sum(label.count("\n") + 1 for label in labels)
     fig, ax = plt.subplots(figsize=(10, 1.5 + 0.25 * max(2, lines + len(labels))))

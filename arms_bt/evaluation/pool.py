@@ -23,6 +23,7 @@ from multiprocessing.connection import Connection, wait
 from multiprocessing.process import BaseProcess
 from typing import Any
 
+from arms_bt import settings
 from arms_bt.errors import InternalError
 from arms_bt.evaluation.jobs import Job
 from arms_bt.evaluation.runner import error_row, run_job, warm_up
@@ -58,24 +59,6 @@ def signal_text(exitcode: int | None) -> str:
     return f"exited with status {exitcode}"
 
 
-# One thread per worker: a pool of N workers uses N cores (numpy's OpenBLAS would start one thread per core in each).
-ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-
-
-@contextlib.contextmanager
-def _child_environment() -> Iterator[None]:
-    """What a spawned worker inherits: ONE_THREAD (unless the user set these), restored afterwards."""
-    saved = {k: os.environ.get(k) for k in ONE_THREAD}
-    for k, v in ONE_THREAD.items():
-        os.environ.setdefault(k, v)
-    try:
-        yield
-    finally:
-        for k, old in saved.items():
-            if old is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = old
 
 
 @contextlib.contextmanager
@@ -112,7 +95,7 @@ class LocalPool:
     def _start(self) -> _Slot:
         parent, child = self._mp.Pipe()
         proc = self._mp.Process(target=_worker_main, args=(child, self.before_job), daemon=True, name="arms-bt-eval-worker")
-        with _sigint_ignored(), _child_environment():
+        with _sigint_ignored(), settings.one_blas_thread_in_children():
             proc.start()
         child.close()
         return _Slot(proc, parent)

@@ -6,6 +6,8 @@ import sys
 import time
 from typing import IO, Any
 
+from arms_bt.outcomes import RunStatus
+
 
 class Progress:
     def __init__(self, total: int, done_before: int, stream: IO[str] | None = None) -> None:
@@ -23,9 +25,9 @@ class Progress:
     def update(self, row: dict[str, Any]) -> None:
         self.done += 1
         status = row["status"]
-        self.ok += status == "success"
-        self.failed += status == "failure"
-        self.errors += status == "error"
+        self.ok += status == RunStatus.SUCCESS
+        self.failed += status == RunStatus.FAILURE
+        self.errors += status == RunStatus.ERROR
         counts = f"{self.ok} ok, {self.failed} failed, {self.errors} errors"
         if self.bar is not None:
             self.bar.set_postfix_str(counts, refresh=False)

@@ -15,9 +15,9 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from arms_bt import settings
 from arms_bt.errors import InputError
 from arms_bt.evaluation.jobs import Job
-from arms_bt.evaluation.pool import ONE_THREAD
 from arms_bt.evaluation.runner import error_row
 
 Row = dict[str, Any]
@@ -55,7 +55,7 @@ class RayPool:
                 raise InputError(f"--ray-address {address}: cannot connect: {str(exc).splitlines()[0]}") from None
         self.workers = workers or max(1, int(ray.cluster_resources().get("CPU", 1)))
         self.job_timeout = job_timeout
-        self.actor_class: Any = ray.remote(num_cpus=1, max_restarts=0, runtime_env={"env_vars": ONE_THREAD})(_Worker)
+        self.actor_class: Any = ray.remote(num_cpus=1, max_restarts=0, runtime_env={"env_vars": dict(settings.ONE_THREAD)})(_Worker)
 
     def close(self) -> None:
         """Shut down the Ray that this pool started (not one that was running before)."""

@@ -18,13 +18,14 @@ from typing import TYPE_CHECKING, Any
 from arms_bt import __version__
 from arms_bt.errors import ArmsBtError, TaskFailed
 from arms_bt.evaluation.jobs import Job, file_hash, parse_conditions
+from arms_bt.outcomes import RunStatus
 
 if TYPE_CHECKING:
     from arms_bt.scene.model import SceneModel
 
 # Fields that differ between runs of the same job (wall times, which process ran it): left out of comparisons.
 VOLATILE_FIELDS = ("verify_time", "execute_time", "job_time", "worker")
-STATUSES = ("success", "failure", "error")
+STATUSES = (RunStatus.SUCCESS, RunStatus.FAILURE, RunStatus.ERROR)
 ROW_FIELDS = ("key", "file", "file_hash", "task", "seed", "noise", "perturbation", "version", "status", "routes",
               "behaviours", "failure_node", "failure_reason", "failure_counts", "replans", "recoveries", "ik_solves", "validity_checks",
               "simulated_time", "final_check", "error", "verify_time", "execute_time", "job_time", "worker")
@@ -68,7 +69,7 @@ def job_fields(job: Job) -> dict[str, Any]:
 def error_row(job: Job, message: str, job_time: float | None = None) -> dict[str, Any]:
     """The row of a job that did not come to a result: an exception, a crashed or hung worker."""
     return _ordered(job_fields(job) | {
-        "status": "error", "routes": {}, "behaviours": [], "failure_node": None, "failure_reason": message,
+        "status": RunStatus.ERROR, "routes": {}, "behaviours": [], "failure_node": None, "failure_reason": message,
         "failure_counts": {}, "replans": 0, "recoveries": 0, "simulated_time": 0.0, "final_check": [], "ik_solves": 0,
         "validity_checks": 0, "error": message, "verify_time": None, "execute_time": None, "job_time": job_time,
         "worker": os.getpid(),
@@ -114,10 +115,10 @@ def _install_counters() -> None:
 
 def warm_up() -> None:
     """Import what a session needs, so that a worker's first job is timed like the others."""
-    import arms_bt.execution.estimator  # noqa: F401
-    import arms_bt.execution.sim  # noqa: F401
     import arms_bt.executive.execute  # noqa: F401
     import arms_bt.executive.verify  # noqa: F401
+    import arms_bt.physics.estimator  # noqa: F401
+    import arms_bt.physics.sim  # noqa: F401
 
     _install_counters()
 
@@ -136,7 +137,7 @@ def run_job(job: Job, scenes: dict[Path, SceneModel] | None = None) -> dict[str,
         return error_row(job, f"{job.file}: cannot read the task file on this worker: {exc.strerror}")
     counters = _Counters.active = _Counters()
     try:
-        from arms_bt.execution.perturb import Perturbation
+        from arms_bt.physics.perturb import Perturbation
 
         specs, monitor, recovery = parse_conditions(job.perturbation)
         request = Request(path, job.task, job.seed, job.noise, perturb=tuple(Perturbation.parse(p) for p in specs),

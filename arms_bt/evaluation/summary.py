@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from arms_bt.outcomes import RunStatus
+
 Z95 = 1.959963984540054  # the standard normal's 97.5% quantile
 TOP_REASONS = 5
 
@@ -27,7 +29,7 @@ def wilson(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
 
 def failure_label(row: dict[str, Any]) -> str:
     """What a not-successful job is counted under: the failing node and its reason."""
-    if row["status"] == "error":
+    if row["status"] == RunStatus.ERROR:
         return f"error: {row.get('error') or row.get('failure_reason')}"
     return f"{row.get('failure_node')}: {row.get('failure_reason')}"
 
@@ -61,16 +63,16 @@ def groups(rows: Iterable[dict[str, Any]]) -> list[Group]:
         by.setdefault((r["file"], r["task"], r["noise"]), []).append(r)
     out = []
     for (file, task, noise), rs in sorted(by.items()):
-        ok = sum(r["status"] == "success" for r in rs)
+        ok = sum(r["status"] == RunStatus.SUCCESS for r in rs)
         counts: Counter[str] = Counter()
         seed_of: dict[str, int] = {}
         for r in sorted(rs, key=lambda r: r["seed"]):
-            if r["status"] != "success":
+            if r["status"] != RunStatus.SUCCESS:
                 label = failure_label(r)
                 counts[label] += 1
                 seed_of.setdefault(label, r["seed"])
         out.append(Group(
-            file, task, noise, len(rs), ok, sum(r["status"] == "error" for r in rs), *wilson(ok, len(rs)),
+            file, task, noise, len(rs), ok, sum(r["status"] == RunStatus.ERROR for r in rs), *wilson(ok, len(rs)),
             _quantiles([r["verify_time"] for r in rs if r.get("verify_time") is not None]),
             _quantiles([r["execute_time"] for r in rs if r.get("execute_time") is not None]),
             tuple((label, c, seed_of[label]) for label, c in counts.most_common(TOP_REASONS)),

@@ -3,7 +3,7 @@
 GENERATE MANIPULATION SET and PLAN ARM TO POSE are functions of (context,
 world state, budget): verification calls them on W_model, re-planning during
 execution on W_est. MOVE ARM USING PLAN and MOVE FOR BEHAVIOR are generators
-over a :class:`~arms_bt.world.interface.World`: on W_model they simulate the
+over a :class:`~arms_bt.executive.worlds.World`: on W_model they simulate the
 expected motion and end-conditions, on the physical world they step MuJoCo;
 each returns the :class:`Outcome` it ends with. ESTIMATE WORLD STATE is the
 world's own ``estimate()``.
@@ -18,17 +18,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from arms_bt.executive.budget import Budget
-from arms_bt.executive.context import PlanningContext
-from arms_bt.executive.idle_arm import IdleMove
 from arms_bt.executive.plan import ManipulationSetResult, Tried
-from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
+from arms_bt.executive.worlds import World
+from arms_bt.manipulation.behaviour import Behaviour, IdleMove, Member, Outcome
 from arms_bt.manipulation.phases import CONTROL_DT, MAX_JUMP, ArmMotion, Watch, jump
+from arms_bt.planning.budget import Budget
 from arms_bt.planning.collision import PLANNING_MARGIN
+from arms_bt.planning.context import PlanningContext
 from arms_bt.planning.explain import collision_partner
 from arms_bt.planning.timing import TimingError, Trajectory, time_path
 from arms_bt.reasons import Reason, Rejection
-from arms_bt.world.interface import World
 from arms_bt.world.state import WorldState
 
 __all__ = ["generate_manipulation_set", "move_arm_using_plan", "move_for_behavior", "plan_arm_to_pose", "run_to_end", "stay", "stays"]

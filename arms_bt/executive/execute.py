@@ -22,8 +22,6 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from arms_bt.execution.safety import START_BOUND
-from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.node import Identified
 from arms_bt.executive.plan import BehStep, Failure, Plan
 from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq, node_path
@@ -31,13 +29,15 @@ from arms_bt.executive.verify import Verifier, unwrap
 from arms_bt.executive.worlds import PhysicalWorld
 from arms_bt.manipulation.behaviour import Outcome, lift
 from arms_bt.manipulation.phases import ArmMotion, HandAction, Watch
+from arms_bt.physics.safety import START_BOUND
+from arms_bt.planning.context import PlanningContext
 from arms_bt.reasons import Reason
 from arms_bt.scene.model import GRIP_OPEN
 from arms_bt.world.pose import translation
 from arms_bt.world.state import drift
 
 if TYPE_CHECKING:
-    from arms_bt.execution.perturb import Perturber
+    from arms_bt.physics.perturb import Perturber
 
 MAX_REENTRIES = 2  # re-entries into one linked group before it fails (and the enclosing choose falls back)
 CLEAR_BACK = 0.05  # [m] before a new approach the hand backs out this far along its approach axis,

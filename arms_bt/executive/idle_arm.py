@@ -18,32 +18,23 @@ where declared, else the scene's home pose.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import NDArray
 
-from arms_bt.executive.budget import Budget
-from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.plan import ManipulationSetResult
-from arms_bt.manipulation.behaviour import Member
+from arms_bt.manipulation.behaviour import IdleMove, Member
 from arms_bt.manipulation.phases import CONTROL_DT
-from arms_bt.planning.timing import TimingError, Trajectory, time_path
+from arms_bt.planning.budget import Budget
+from arms_bt.planning.context import PlanningContext, moved
+from arms_bt.planning.timing import TimingError, time_path
 from arms_bt.reasons import Reason
 from arms_bt.world.state import WorldState
 
 __all__ = ["IdleMove", "after_idle_move", "blocking_arm", "clear_idle_arm", "rest_pose", "with_idle_move"]
 
 AT_REST = 1e-3  # [rad] an arm this close to its rest pose is at rest
-
-
-@dataclass(frozen=True)
-class IdleMove:
-    """The idle arm's move out of the way, before the acting arm's planned path."""
-
-    arm: str
-    waypoints: NDArray[np.float64]  # shape (N, 7)
-    trajectory: Trajectory
 
 
 def rest_pose(ctx: PlanningContext, arm: str) -> NDArray[np.float64]:
@@ -72,8 +63,6 @@ def blocking_arm(ctx: PlanningContext, world: WorldState, arm: str, result: Mani
 
 def clear_idle_arm(ctx: PlanningContext, world: WorldState, idle: str, budget: Budget) -> tuple[WorldState, IdleMove] | None:
     """The world with ``idle`` at its rest pose and the move that takes it there, or None if no path does."""
-    from arms_bt.executive.worlds import moved
-
     rest = rest_pose(ctx, idle)
     checker = ctx.checker(world, idle)
     result = ctx.planner[idle].plan(checker.valid, world.arms[idle], rest, max_checks=budget.left, timeout=budget.wall_left)
@@ -96,7 +85,5 @@ def after_idle_move(ctx: PlanningContext, world: WorldState, member: Member) -> 
     move = member.idle
     if move is None:
         return world
-    from arms_bt.executive.worlds import moved
-
     assert isinstance(move, IdleMove)
     return moved(ctx, world, move.arm, move.waypoints[-1])

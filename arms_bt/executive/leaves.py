@@ -11,7 +11,7 @@ its parent's behaviour, objects and options.
 from __future__ import annotations
 
 from collections.abc import Generator, Iterator
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any, Protocol, cast
 
 import py_trees
 from py_trees.common import Status
@@ -22,11 +22,31 @@ from arms_bt.manipulation.behaviours import implementation
 
 if TYPE_CHECKING:
     from arms_bt.executive import atomic
-    from arms_bt.executive.execute import Executor
+    from arms_bt.executive.plan import BehStep
     from arms_bt.executive.tree import BehSeq
+    from arms_bt.executive.worlds import PhysicalWorld
     from arms_bt.manipulation.behaviour import Outcome
 else:  # compiling and rendering a tree loads no physics: the atomic tasks load when a leaf first runs
     atomic = lazy_module("arms_bt.executive.atomic")
+
+
+class Executor(Protocol):
+    """What a leaf asks of the executor that ticks it (arms_bt/executive/execute.py), named here so that the
+    leaves need not import it: the verified plan's step of a beh, the world it acts in, and what to record."""
+
+    world: PhysicalWorld
+
+    def step(self, beh: BehSeq) -> BehStep: ...
+
+    def estimate_only(self) -> Generator[None, None, Outcome]: ...
+
+    def prepare(self, beh: BehSeq) -> Generator[None, None, Outcome]: ...
+
+    def motion_failed(self, beh: BehSeq, outcome: Outcome) -> None: ...
+
+    def conclude(self, beh: BehSeq, outcome: Outcome) -> None: ...
+
+    def hold(self) -> None: ...
 
 
 class AtomicTask(Identified, py_trees.behaviour.Behaviour):

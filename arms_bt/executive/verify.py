@@ -25,14 +25,14 @@ import py_trees
 
 from arms_bt.errors import Unsupported
 from arms_bt.executive.atomic import generate_manipulation_set, move_arm_using_plan, move_for_behavior, plan_arm_to_pose, run_to_end, stay
-from arms_bt.executive.budget import Budget
-from arms_bt.executive.context import PlanningContext
 from arms_bt.executive.idle_arm import after_idle_move, blocking_arm, clear_idle_arm, with_idle_move
 from arms_bt.executive.plan import BehStep, Failure, ManipulationSetResult, Plan, RouteOutcome, Tried
 from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq
 from arms_bt.executive.worlds import ModelWorld
 from arms_bt.manipulation.behaviour import Behaviour
 from arms_bt.manipulation.behaviours import get, implementation
+from arms_bt.planning.budget import Budget
+from arms_bt.planning.context import PlanningContext
 from arms_bt.reasons import Reason, Rejection
 from arms_bt.world.state import WorldState
 

@@ -1,4 +1,4 @@
-"""The two worlds an atomic task can be applied to (see arms_bt/world/interface.py).
+"""The two worlds an atomic task can be applied to (their interfaces: arms_bt/manipulation/world.py).
 
 ``ModelWorld`` simulates (W_model: the behaviour's expected motion and
 end-conditions, perfect control and observation); ``PhysicalWorld`` executes
@@ -9,31 +9,60 @@ and the verifier call the same atomic tasks on either.
 from __future__ import annotations
 
 from collections.abc import Generator, Iterator
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
-from arms_bt.execution.estimator import Estimator
-from arms_bt.execution.monitor import TRACKING_BOUND, Monitor, MotionStopped
-from arms_bt.execution.safety import Limits, check_trajectory
-from arms_bt.execution.sim import Simulation
-from arms_bt.executive.context import PlanningContext
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
-from arms_bt.manipulation.phases import Actuator, Phase
+from arms_bt.manipulation.phases import Phase
+from arms_bt.manipulation.world import Actuator
+from arms_bt.physics.estimator import Estimator
+from arms_bt.physics.monitor import TRACKING_BOUND, Monitor, MotionStopped
+from arms_bt.physics.safety import Limits, check_trajectory
+from arms_bt.physics.servo_timing import (
+    CONTROL_PERIOD,
+    DEADLINE_FACTOR,
+    DEADLINE_SLACK,
+    HAND_RAMP,
+    HAND_STRIDE,
+    SETTLE_MAX,
+    SETTLE_TOL,
+    STEPS_PER_TICK,
+)
+from arms_bt.physics.sim import Simulation
+from arms_bt.planning.context import PlanningContext, moved
 from arms_bt.planning.timing import Trajectory
 from arms_bt.world.pose import Mat4
 from arms_bt.world.state import WorldState
 
-__all__ = ["ModelWorld", "PhysicalWorld", "moved"]
+__all__ = ["ModelWorld", "PhysicalWorld", "World"]
 
-STEPS_PER_TICK = 50  # physics steps per tree tick while a motion runs (0.1 s)
-CONTROL_PERIOD = 0.01  # [s] the arm servos take a new trajectory sample every 10 ms (100 Hz); physics steps at 2 ms
-SETTLE_TOL = 0.01  # [rad] tracking error at which a motion counts as finished
-SETTLE_MAX = 0.6  # [s]
-DEADLINE_FACTOR, DEADLINE_SLACK = 1.1, 0.5  # a motion ends by 1.1 x its planned duration + 0.5 s (simulated time)
-HAND_RAMP = 0.6  # share of a hand action's time over which its command is ramped
-HAND_STRIDE = 10  # physics steps per update of a hand's ramped command
 _NO_JOINTS = np.zeros(0, dtype=np.int64)  # a hand's servo updates track no arm joint
+
+
+class World(Protocol):
+    """What an atomic task does on either world (both classes below): a phase's view (arms_bt/manipulation/world.py)
+    and the two steps that the atomic tasks take."""
+
+    def estimate(self) -> WorldState:
+        """ESTIMATE WORLD STATE."""
+        ...
+
+    def joint_values(self, arm: str) -> NDArray[np.float64]:
+        """The arm's joint values now [rad], shape (7,)."""
+        ...
+
+    def perform(self, phase: Phase) -> Generator[None, None, Outcome | None]:
+        """Apply one phase of a motion: one ``next()`` per slice of physics (none on W_model).
+
+        Returns None when the phase ran to its end, else the Outcome that stopped it (the monitor's reading).
+        """
+        ...
+
+    def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
+        """The behaviour's end-conditions after its motion: predicted on W_model, read from physics on W_est."""
+        ...
 
 
 class ModelWorld:
@@ -63,15 +92,6 @@ class ModelWorld:
     def set_hand(self, arm: str, actuator: Actuator, value: float) -> None:
         if actuator == "grip":
             self.world = self.world.with_gripper(arm, value)
-
-
-def moved(ctx: PlanningContext, world: WorldState, arm: str, q: np.ndarray) -> WorldState:
-    """The world after ``arm`` moved to q: a held object moves with the hand."""
-    w = world.with_arm(arm, q)
-    grasp = w.grasp_of(arm)
-    if grasp is not None:
-        w = w.with_object(grasp.object, ctx.site_pose(w, arm, q) @ grasp.T_site_object)
-    return w
 
 
 class PhysicalWorld:

@@ -35,13 +35,13 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-    from arms_bt.execution.sim import Simulation
-    from arms_bt.executive.budget import Budget
-    from arms_bt.executive.context import PlanningContext
-    from arms_bt.executive.idle_arm import IdleMove
     from arms_bt.manipulation import phases
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.manipulation.spec import BehaviourSpec
+    from arms_bt.physics.sim import Simulation
+    from arms_bt.planning.budget import Budget
+    from arms_bt.planning.context import PlanningContext
+    from arms_bt.planning.timing import Trajectory
     from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
     from arms_bt.world import pose
@@ -52,7 +52,7 @@ else:
     phases = lazy_module("arms_bt.manipulation.phases")
     pose = lazy_module("arms_bt.world.pose")
 
-__all__ = ["Behaviour", "Member", "Outcome", "Poses"]
+__all__ = ["Behaviour", "IdleMove", "Member", "Outcome", "Poses"]
 
 
 @dataclass(frozen=True)
@@ -63,6 +63,15 @@ class Poses:
     contact: Mat4  # where the hand acts (fingers close or open, the socket seats)
     after: Mat4  # lifted or retreated
     via: tuple[Mat4, ...] = ()  # poses the behaviour's own motion passes between contact and after
+
+
+@dataclass(frozen=True)
+class IdleMove:
+    """The idle arm's move out of the way, before the acting arm's planned path (arms_bt/executive/idle_arm.py)."""
+
+    arm: str
+    waypoints: NDArray[np.float64]  # shape (N, 7)
+    trajectory: Trajectory
 
 
 @dataclass(frozen=True)

@@ -28,19 +28,24 @@ from __future__ import annotations
 import weakref
 from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from arms_bt.execution.safety import START_BOUND, Limits, check_trajectory
-from arms_bt.executive.budget import Budget
 from arms_bt.manipulation.behaviour import Member
-from arms_bt.manipulation.phases import BEHAVIOUR_ACCEL, BEHAVIOUR_SPEED, CONTROL_DT, START_TOL, Watch, behaviour_timing
+from arms_bt.manipulation.phases import BEHAVIOUR_ACCEL, BEHAVIOUR_SPEED, CONTROL_DT, START_TOL, behaviour_timing
+from arms_bt.physics.safety import START_BOUND, Limits, check_trajectory
+from arms_bt.physics.watch import Watch
+from arms_bt.planning.budget import Budget
 from arms_bt.planning.closed_chain import ClosedChainPlanner, SlaveIK, _SiteFK
 from arms_bt.planning.timing import TimingError, Trajectory, reanchored, time_path
 from arms_bt.reasons import Rejection
 from arms_bt.scene.model import SceneModel
 from arms_bt.world.pose import Mat4, inv
+
+if TYPE_CHECKING:
+    from arms_bt.manipulation.world import PhysicalWorld, PredictedWorld
 
 __all__ = ["BothHands", "TwoArmMove", "TwoHandMember", "arm_paths", "chain_leg", "chain_now", "other_arm", "partner",
            "site_fk", "slave_ik", "straight_chain"]
@@ -160,10 +165,10 @@ class TwoArmMove:
     def trajectory(self) -> Trajectory:
         return self.timed if self.timed is not None else behaviour_timing(self.rows)
 
-    def simulate(self, world: object) -> None:
+    def simulate(self, world: PredictedWorld) -> None:
         end = self.rows[-1]
-        world.set_arm(self.arm, end[:7])  # type: ignore[attr-defined]
-        world.set_arm(self.other, end[7:])  # type: ignore[attr-defined]
+        world.set_arm(self.arm, end[:7])
+        world.set_arm(self.other, end[7:])
         try:
             self.trajectory()  # timed now, while verifying: execution reuses it
         except TimingError:
@@ -171,21 +176,21 @@ class TwoArmMove:
 
     def _commanded(self, world: object) -> NDArray[np.float64]:
         """Both arms' position commands now (the servos hold the arms there, less their sag under the load)."""
-        sim = world.sim  # type: ignore[attr-defined]
+        sim = world.sim
         arms = sim.scene.arms
         return np.concatenate([sim.data.ctrl[arms[self.arm].ctrl_adr], sim.data.ctrl[arms[self.other].ctrl_adr]])
 
     def _refuse_unsafe(self, sim: object, traj: Trajectory, q_cmd: NDArray[np.float64], every: int) -> None:
         """Each arm's part of the trajectory through the safety check before anything moves (its start against
         where that arm is commanded now): MotionStopped, nothing moved, if refused."""
-        from arms_bt.execution.monitor import MotionStopped
+        from arms_bt.physics.monitor import MotionStopped
 
         for k, arm in enumerate((self.arm, self.other)):
-            info = sim.scene.arms[arm]  # type: ignore[attr-defined]
+            info = sim.scene.arms[arm]
             cols = slice(7 * k, 7 * k + 7)
             refused = check_trajectory(Trajectory(traj.dt, traj.q[:, cols]), Limits(info.lower, info.upper), q_cmd[cols], None, every)
             if refused is not None:
-                raise MotionStopped(Rejection(refused.reason, f"{arm} arm: {refused.detail}"), sim.time, moving=False)  # type: ignore[attr-defined]
+                raise MotionStopped(Rejection(refused.reason, f"{arm} arm: {refused.detail}"), sim.time, moving=False)
 
     def _rechained(self, scene: SceneModel, q_now: NDArray[np.float64]) -> NDArray[np.float64] | None:
         """The rows from the commanded state q_now, the slave solved along the master for the chain it commands."""
@@ -203,10 +208,10 @@ class TwoArmMove:
             out.append(np.concatenate([q_master, q_slave]))
         return np.array(out)
 
-    def execute(self, world: object) -> Iterator[None]:
-        from arms_bt.executive.worlds import CONTROL_PERIOD, SETTLE_MAX, SETTLE_TOL, STEPS_PER_TICK
+    def execute(self, world: PhysicalWorld) -> Iterator[None]:
+        from arms_bt.physics.servo_timing import CONTROL_PERIOD, SETTLE_MAX, SETTLE_TOL, STEPS_PER_TICK
 
-        sim = world.sim  # type: ignore[attr-defined]
+        sim = world.sim
         q_cmd = self._commanded(world)
         traj = None
         if self.rechain and len(self.rows) > 1:
@@ -234,14 +239,14 @@ class TwoArmMove:
         for k, q in enumerate(traj.q[::every]):
             d.ctrl[ctrl] = q
             sim.step(stride)
-            world.check(q[:7])  # type: ignore[attr-defined]
+            world.check(q[:7])
             if k % per_tick == per_tick - 1:
                 yield
         d.ctrl[ctrl] = traj.q[-1]
         t_end = sim.time + SETTLE_MAX
         while sim.time < t_end and np.max(np.abs(d.qpos[qadr] - traj.q[-1])) > SETTLE_TOL:
             sim.step(10)
-            world.check(traj.q[-1, :7])  # type: ignore[attr-defined]
+            world.check(traj.q[-1, :7])
         yield
 
 
@@ -255,14 +260,14 @@ class BothHands:
     duration: float = 0.5
     watch: Watch = Watch(touches=None)
 
-    def simulate(self, world: object) -> None:
-        world.set_hand(self.arm, "grip", self.value)  # type: ignore[attr-defined]
-        world.set_hand(self.other, "grip", self.value)  # type: ignore[attr-defined]
+    def simulate(self, world: PredictedWorld) -> None:
+        world.set_hand(self.arm, "grip", self.value)
+        world.set_hand(self.other, "grip", self.value)
 
-    def execute(self, world: object) -> Iterator[None]:
-        from arms_bt.executive.worlds import HAND_RAMP, STEPS_PER_TICK
+    def execute(self, world: PhysicalWorld) -> Iterator[None]:
+        from arms_bt.physics.servo_timing import HAND_RAMP, STEPS_PER_TICK
 
-        sim = world.sim  # type: ignore[attr-defined]
+        sim = world.sim
         d, dt = sim.data, sim.model.opt.timestep
         adr = np.array([sim.scene.arms[a].hand_ctrl("grip") for a in (self.arm, self.other)])
         start, steps = d.ctrl[adr].copy(), int(self.duration / dt)
@@ -271,6 +276,6 @@ class BothHands:
             for j in range(k, min(k + STEPS_PER_TICK, steps), 10):
                 d.ctrl[adr] = start + (self.value - start) * min(1.0, (j + 10) / ramp)
                 sim.step(min(10, steps - j))
-                world.check()  # type: ignore[attr-defined]
+                world.check()
             yield
         d.ctrl[adr] = self.value

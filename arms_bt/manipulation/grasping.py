@@ -16,9 +16,9 @@ from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, li
 from arms_bt.reasons import Reason
 
 if TYPE_CHECKING:
-    from arms_bt.execution.sim import Simulation
     from arms_bt.manipulation import sets
     from arms_bt.manipulation.sets import Candidate
+    from arms_bt.physics.sim import Simulation
     from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
     from arms_bt.world import pose, state

@@ -14,16 +14,18 @@ from __future__ import annotations
 from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cached_property
-from typing import TYPE_CHECKING, Literal, Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
-from arms_bt.execution.safety import START_BOUND
+from arms_bt.manipulation.world import Actuator
+from arms_bt.physics.safety import START_BOUND
+from arms_bt.physics.watch import Watch
 from arms_bt.planning.timing import TimingError, Trajectory, reanchored, time_path
 
 if TYPE_CHECKING:
-    from arms_bt.executive.worlds import ModelWorld, PhysicalWorld
+    from arms_bt.manipulation.world import PhysicalWorld, PredictedWorld
 
 __all__ = ["CONTROL_DT", "BEHAVIOUR_SPEED", "MAX_JUMP", "STRAIGHT_STEPS", "ArmMotion", "HandAction", "Phase", "Watch",
            "jump", "straight"]
@@ -35,7 +37,6 @@ START_TOL = 1e-4  # [rad] a measured start further than this from a trajectory's
 MAX_JUMP = 0.9  # [rad] largest joint change allowed along a behaviour's short Cartesian motion (else the IK flipped)
 STRAIGHT_STEPS = 9  # states checked along a straight joint leg of a behaviour's motion
 
-Actuator = Literal["grip", "trigger"]
 
 _TIMINGS: dict[bytes, Trajectory] = {}  # a behaviour motion's waypoints -> its toppra timing (a pure function of them)
 _TIMINGS_KEPT = 128  # the oldest is dropped beyond this many
@@ -68,26 +69,6 @@ def straight(a: NDArray[np.float64], b: NDArray[np.float64], steps: int = STRAIG
     """``steps`` joint states from a to b along the straight line, both ends included (what a leg's check tests)."""
     return np.array([a + (b - a) * t for t in np.linspace(0.0, 1.0, steps)])
 
-@dataclass(frozen=True)
-class Watch:
-    """What the execution monitor watches while a phase runs (verification's prediction for that moment).
-
-    ``keeps``: objects that must stay in this arm's hand throughout (Gr read from the pads' contacts);
-    ``contact_free``: the arm and what it holds may touch nothing else (a planned transit motion);
-    ``touches``: otherwise, the movable objects this arm may touch (a behaviour's own objects: its
-    motion touches them, and fixtures and surfaces, by design), and never the other arm; None: no
-    contact is watched (a hand cleared after a failure, two hands meeting at one object); ``slip``: the
-    kept objects must also stay where they sit in the hand (W_est's in-hand offset, against its value
-    when the phase began: a tool that works only as it was grasped); ``also``: other arms whose hands
-    must keep ``keeps`` too (both hands carrying one object). The arm's tracking of its trajectory and
-    MuJoCo's own warnings are watched in every phase.
-    """
-
-    keeps: tuple[str, ...] = ()
-    contact_free: bool = False
-    touches: frozenset[str] | None = frozenset()
-    slip: bool = False
-    also: tuple[str, ...] = ()
 
 
 class Phase(Protocol):
@@ -97,7 +78,7 @@ class Phase(Protocol):
     @property
     def watch(self) -> Watch: ...
 
-    def simulate(self, world: ModelWorld) -> None: ...
+    def simulate(self, world: PredictedWorld) -> None: ...
 
     def execute(self, world: PhysicalWorld) -> Iterator[None]: ...
 
@@ -129,7 +110,7 @@ class ArmMotion:
             return self.timed
         return behaviour_timing(self.waypoints)
 
-    def simulate(self, world: ModelWorld) -> None:
+    def simulate(self, world: PredictedWorld) -> None:
         world.set_arm(self.arm, self.waypoints[-1])
         try:
             self.trajectory  # timed now, while verifying: execution reuses it  # noqa: B018
@@ -164,7 +145,7 @@ class HandAction:
     duration: float = 0.5  # [s]
     watch: Watch = Watch()
 
-    def simulate(self, world: ModelWorld) -> None:
+    def simulate(self, world: PredictedWorld) -> None:
         world.set_hand(self.arm, self.actuator, self.value)
 
     def execute(self, world: PhysicalWorld) -> Iterator[None]:

@@ -9,23 +9,15 @@ This file must stay free of heavy imports (``arms-bt check`` loads it).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
-from types import MappingProxyType
 from typing import Literal
+
+from arms_bt.scene.roles import ROLES
 
 __all__ = ["NODE_OPTIONS", "ROLES", "BehaviourSpec", "OptionKind", "OptionSpec"]
 
 OptionKind = Literal["int", "duration", "length", "arm", "bool", "float"]
 
-ROLES: Mapping[str, str] = MappingProxyType({
-    "movable": "a movable object (a hand can pick it up)",
-    "surface": "a surface to put things on (the scene has a site NAME_surface)",
-    "tool": "a tool with a working end",
-    "nut": "a nut on a bolt",
-    "fixture": "a fixed fixture",
-})
-"""The roles a scene may give its objects (``<text name="arms_bt:role:OBJECT" data="ROLE ..."/>``)."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +51,6 @@ class BehaviourSpec:
     min_objects: int
     max_objects: int
     arms: tuple[str, ...] | None
-    kind: Literal["grasp", "place", "tool", "handover"]
     options: tuple[OptionSpec, ...] = ()
     doc: str = ""
     roles: tuple[str, ...] = ()

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from arms_bt.manipulation.phases import ArmMotion, HandAction, Watch
 
 if TYPE_CHECKING:
-    from arms_bt.executive.worlds import ModelWorld, PhysicalWorld
+    from arms_bt.manipulation.world import PhysicalWorld, PredictedWorld
 
 __all__ = ["ReleaseWhenHeld"]
 
@@ -38,7 +38,7 @@ class ReleaseWhenHeld:
     def _phases(self) -> tuple[HandAction, ArmMotion]:
         return HandAction(self.arm, "grip", self.open_to), ArmMotion.between(self.arm, *self.retreat)
 
-    def simulate(self, world: ModelWorld) -> None:
+    def simulate(self, world: PredictedWorld) -> None:
         for phase in self._phases():
             phase.simulate(world)
 

@@ -28,13 +28,13 @@ from dataclasses import fields
 
 import numpy as np
 
-from arms_bt.executive.budget import Budget
-from arms_bt.executive.context import PlanningContext
 from arms_bt.manipulation import bimanual
 from arms_bt.manipulation.behaviour import Member
 from arms_bt.manipulation.phases import MAX_JUMP, Phase, Watch, jump, straight
+from arms_bt.planning.budget import Budget
 from arms_bt.planning.closed_chain import ClosedChainPlanner
 from arms_bt.planning.collision import PLANNING_MARGIN, ArmsCollisionChecker, Held
+from arms_bt.planning.context import PlanningContext
 from arms_bt.reasons import Reason, Rejection
 from arms_bt.scene.model import GRIP_OPEN, SceneModel
 from arms_bt.world.pose import translation

@@ -31,7 +31,6 @@ ends with exit 4 after its outcome.
 
 from __future__ import annotations
 
-import os
 import socket
 import sys
 import threading
@@ -45,6 +44,7 @@ import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
+from arms_bt import settings
 from arms_bt.executive.plan import BehStep, Plan
 from arms_bt.executive.tree import node_path
 from arms_bt.observe.outputs import free_bytes
@@ -88,7 +88,7 @@ class Recorder:
         self.write_problem: str | None = None  # why the file (--rerun) could not be written, if so
         self._spawned, self._path = spawn, path
         self._dead = False  # rerun's file writer died (a full disk)
-        if spawn and not _has_display():
+        if spawn and not settings.can_show_viewer():
             self._viewer_gone("the rerun viewer cannot start: no display (DISPLAY and WAYLAND_DISPLAY are unset)")
         elif spawn:
             self.rec.spawn(port=VIEWER_PORT)  # rerun waits up to about 10 s for the viewer to listen
@@ -379,11 +379,6 @@ _STUCK: list[threading.Thread] = []  # streams whose closing never returned
 def writer_stuck() -> bool:
     """Whether a recording's stream could not be closed (its file writer died): the process must not wait for it."""
     return any(t.is_alive() for t in _STUCK)
-
-
-def _has_display() -> bool:
-    """Whether a window can open here (on Linux, an X11 or Wayland display is set; elsewhere assumed)."""
-    return not sys.platform.startswith("linux") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def _listening(port: int) -> bool:

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 from arms_bt.executive.plan import BehStep, Failure, Plan
 from arms_bt.observe.outputs import write_atomic
+from arms_bt.outcomes import RunPhase, RunStatus
 
 if TYPE_CHECKING:
     from arms_bt.world.state import WorldState
@@ -21,8 +22,8 @@ class Report:
     command: str  # "verify" or "run"
     seed: int
     noise: float
-    status: str = "failure"  # success (exit 0), failure (1), error (2, 3) or interrupted (130, 143)
-    phase: str = "start-up"  # the phase reached: start-up, verification, execution, done
+    status: RunStatus = RunStatus.FAILURE  # agrees with the exit status (RunStatus.of_exit)
+    phase: RunPhase = RunPhase.START_UP  # the phase reached
     error: str | None = None  # for status error: the one-line message
     timings: dict[str, float] = field(default_factory=dict)  # [s] verify, execute
     work: dict[str, int] = field(default_factory=dict)  # verification's checks, IK iterations and solves, RRT queries

@@ -25,6 +25,8 @@ from functools import cache
 from pathlib import Path
 from types import ModuleType, SimpleNamespace
 
+from arms_bt import settings
+
 CLEAR, HIT, UNDECIDED = 0, 1, 2  # a state's verdict from the fast test
 MODULE = "arms_bt_kernel"
 _F2, _I2, _F1, _I1 = "f8[:, ::1]", "i8[:, ::1]", "f8[::1]", "i8[::1]"
@@ -33,17 +35,12 @@ _MODEL = f"{_F2}, {_I2}, {_F2}, {_I2}, {_F2}, {_F2}, {_I1}, {_I2}, f8, {_F2}, {_
 SIGNATURES = {
     "check_states": ("arms_bt.planning.kernel", f"UniTuple(i8, 2)({_F2}, i8, {_MODEL})"),
     "check_edge": ("arms_bt.planning.kernel", f"UniTuple(i8, 2)({_F1}, {_F1}, {_F1}, i8, {_MODEL}, {_F1})"),
-    "servo": ("arms_bt.execution.servo_kernel",
+    "servo": ("arms_bt.physics.servo_kernel",
               f"UniTuple(i8, 2)({_I1}, {_F1}, {_I1}, {_F2}, i8, i8, i8, {_F1}, {_I1}, f8, {_I2}, {_F2}, {_I2}, {_F2}, "
               f"{_F1}, {_F2}, i4[::1], i4[::1], i8, i4[:], {_F1}, f8, {_F2}, {_F2})"),
 }
 _SOURCES = sorted({module for module, _ in SIGNATURES.values()})
 _ROOT = Path(__file__).resolve().parents[2]
-
-
-def cache_dir() -> Path:
-    root = os.environ.get("ARMS_BT_CACHE") or os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "arms_bt")
-    return Path(root)
 
 
 def _numba_version() -> bytes:
@@ -97,13 +94,16 @@ def build(folder: Path) -> Path:
 @cache
 def kernel() -> ModuleType | SimpleNamespace:
     """The compiled functions of SIGNATURES (the checker's and the servo's): the ahead-of-time build, else numba's JIT."""
-    if os.environ.get("ARMS_BT_JIT") != "1":
-        folder = cache_dir() / _tag()
+    if not settings.jit_kernels():
+        folder = settings.cache_dir() / _tag()
         try:
             path = _path(folder)
             if not path.exists():
                 build(folder)
             return _load_extension(path)
-        except (OSError, subprocess.SubprocessError, ImportError):
-            pass
+        except (OSError, subprocess.SubprocessError, ImportError) as exc:
+            # said once per process (kernel() is cached): the JIT costs about 10 s of start-up, and a user should know why
+            print(f"arms-bt: the ahead-of-time kernels in {folder} could not be built or loaded ({type(exc).__name__}: "
+                  f"{str(exc).splitlines()[0] if str(exc) else ''}); compiling them just in time instead (slower start)",
+                  file=sys.stderr)
     return SimpleNamespace(**{name: getattr(importlib.import_module(module), name) for name, (module, _) in SIGNATURES.items()})

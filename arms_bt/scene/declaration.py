@@ -52,7 +52,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from arms_bt.errors import InputError
-from arms_bt.manipulation.spec import ROLES
+from arms_bt.scene.roles import ROLES
 
 __all__ = ["ROLES", "PoseClass", "SceneDeclaration", "SeedRange", "find_scene", "load_declaration", "shipped_scenes_dir"]
 

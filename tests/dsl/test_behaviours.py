@@ -10,20 +10,26 @@ from dsl_support import HEAD, codes
 from arms_bt.manipulation import behaviours
 from arms_bt.manipulation.behaviours import NODE_OPTIONS, REGISTRY, BehaviourSpec, OptionSpec, get
 
-MINIMUM = {
-    "power_grasp": (1, "grasp"),
-    "tool_use_grasp": (1, "grasp"),
-    "pinch_grasp": (1, "grasp"),
-    "place": (2, "place"),
-    "remove_nut": (2, "tool"),
-    "handover": (1, "handover"),
-    "bimanual_grasp": (1, "grasp"),
+MINIMUM = {  # the contract's behaviour library (TASK-LANGUAGE.md): name -> objects
+    "power_grasp": 1, "tool_use_grasp": 1, "pinch_grasp": 1, "place": 2, "remove_nut": 2, "handover": 1, "bimanual_grasp": 1,
 }
 
 
-def test_minimum_library() -> None:
-    assert {n: (s.min_objects, s.kind) for n, s in REGISTRY.items()} == MINIMUM
-    assert all(s.max_objects == s.min_objects and s.doc for s in REGISTRY.values())
+def test_the_registry_holds_the_minimum_library() -> None:
+    assert {n: REGISTRY[n].min_objects for n in MINIMUM if n in REGISTRY} == MINIMUM
+
+
+@pytest.mark.parametrize("name", sorted(REGISTRY))
+def test_every_registry_entry_is_a_whole_spec(name: str) -> None:
+    spec = REGISTRY[name]
+    assert isinstance(spec, BehaviourSpec) and spec.name == name and spec.doc
+    assert 1 <= spec.min_objects <= spec.max_objects == len(spec.roles)
+    assert spec.hands in (1, 2)
+    assert len({o.key for o in spec.options}) == len(spec.options)
+    assert not {o.key for o in spec.options} & {o.key for o in NODE_OPTIONS}  # a behaviour's option shadows no node option
+
+
+def test_handover_declares_its_receiver() -> None:
     assert get("handover").option("to") == OptionSpec("to", "arm", "the receiving arm", required=True)
     assert {o.key for o in NODE_OPTIONS} == {"max_candidates", "timeout", "retry", "tolerance"}
 
@@ -54,7 +60,7 @@ def test_every_behaviour_checks_with_its_object_count(name: str) -> None:
 
 def test_a_new_behaviour_is_checked_from_the_registry_alone(monkeypatch: pytest.MonkeyPatch) -> None:
     spec = BehaviourSpec(
-        "wipe", 1, 2, ("left",), "tool",
+        "wipe", 1, 2, ("left",),
         options=(OptionSpec("strokes", "int", "how many", minimum=1), OptionSpec("press", "length", "depth")),
     )
     registry = types.MappingProxyType({**REGISTRY, "wipe": spec})

@@ -88,7 +88,7 @@ BROKEN = 'scene "tabletop"\ntask t {\n    beh place(block tray)\n}\n'
 
 
 def _cli(args: list[str]) -> int:
-    from arms_bt.cli import main
+    from arms_bt.commands.cli import main
 
     return main(args)
 

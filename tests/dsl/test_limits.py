@@ -189,7 +189,7 @@ def test_deepest_nesting_compiles_renders_every_node_and_ticks(tmp_path: Path) -
 
 
 def test_commands_on_a_thousand_levels_are_located(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from arms_bt.cli import main
+    from arms_bt.commands.cli import main
 
     path = tmp_path / "deep.task"
     path.write_text(nested(1_000))

@@ -28,7 +28,7 @@ STATUS_OF_EXIT = {0: "success", 1: "failure", 2: "error", 3: "error", 130: "inte
 
 def cli() -> list[str]:
     script = Path(sys.executable).with_name("arms-bt")
-    return [str(script)] if script.exists() else [sys.executable, "-m", "arms_bt.entry"]
+    return [str(script)] if script.exists() else [sys.executable, "-m", "arms_bt"]
 
 
 def rerun_cli() -> list[str]:

@@ -98,7 +98,7 @@ def test_a_second_run_on_the_same_outputs_exits_5_at_once_and_the_first_files_ar
 
 
 def test_a_report_that_cannot_be_written_at_the_end_is_exit_4_after_the_outcome(tmp_path, monkeypatch, capsys):
-    from arms_bt.cli import main
+    from arms_bt.commands.cli import main
     from arms_bt.observe.report import Report
 
     real = Report.write
@@ -145,7 +145,7 @@ def test_a_recording_whose_device_runs_low_mid_run_is_closed_readable_and_exit_4
     it, the outcome is printed, the report says success, and the exit status is 4 naming the recording."""
     import arms_bt.observe.outputs as outputs
     import arms_bt.observe.recording as recording
-    from arms_bt.cli import main
+    from arms_bt.commands.cli import main
 
     monkeypatch.setattr(outputs, "MIN_FREE", 0)
     monkeypatch.setattr(recording, "RESERVE", outputs.free_bytes(tiny_device) - (300 << 10))  # low after ~300 KB

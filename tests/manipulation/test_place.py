@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from arms_bt.execution.sim import Simulation
 from arms_bt.manipulation.behaviours import implementation
 from arms_bt.manipulation.behaviours.place import on_surface
+from arms_bt.physics.sim import Simulation
 from arms_bt.reasons import Reason
 
 

@@ -11,7 +11,7 @@ import pytest
 
 from arms_bt.manipulation.behaviour import Behaviour
 from arms_bt.manipulation.behaviours import REGISTRY, executable, implementation
-from arms_bt.manipulation.spec import ROLES
+from arms_bt.scene.roles import ROLES
 
 PACKAGE = Path(__file__).resolve().parents[2] / "arms_bt"
 PARTS = ("precondition", "candidates", "poses", "touches", "motion", "effect", "success")
@@ -44,8 +44,8 @@ def _string_constants(path: Path) -> list[tuple[int, str]]:
             if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in docstrings]
 
 
-def test_no_module_outside_manipulation_names_a_behaviour_or_its_kind() -> None:
-    names = set(REGISTRY) | {s.kind for s in REGISTRY.values()}
+def test_no_module_outside_manipulation_names_a_behaviour() -> None:
+    names = set(REGISTRY)
     found = []
     for path in sorted(PACKAGE.rglob("*.py")):
         if (PACKAGE / "manipulation") in path.parents:
@@ -56,7 +56,7 @@ def test_no_module_outside_manipulation_names_a_behaviour_or_its_kind() -> None:
 
 def test_check_loads_no_physics(tmp_path: Path) -> None:
     task = Path(__file__).resolve().parents[2] / "tasks" / "pick_place.task"
-    code = ("import sys\nfrom arms_bt.cli import main\nassert main(['check', sys.argv[1]]) == 0\n"
+    code = ("import sys\nfrom arms_bt.commands.cli import main\nassert main(['check', sys.argv[1]]) == 0\n"
             "print(sorted(m for m in ('mujoco', 'ompl', 'mink', 'coal', 'toppra', 'numpy') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code, str(task)], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

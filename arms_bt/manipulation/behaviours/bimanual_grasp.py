@@ -43,11 +43,11 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-    from arms_bt.execution.sim import Simulation
-    from arms_bt.executive.budget import Budget
-    from arms_bt.executive.context import PlanningContext
     from arms_bt.manipulation import bimanual, phases, sets
     from arms_bt.manipulation.sets import Candidate
+    from arms_bt.physics.sim import Simulation
+    from arms_bt.planning.budget import Budget
+    from arms_bt.planning.context import PlanningContext
     from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
     from arms_bt.world import pose, state
@@ -61,7 +61,7 @@ else:
     pose = lazy_module("arms_bt.world.pose")
     state = lazy_module("arms_bt.world.state")
 
-SPEC = BehaviourSpec("bimanual_grasp", 1, 1, None, "grasp", roles=("movable",), hands=2,
+SPEC = BehaviourSpec("bimanual_grasp", 1, 1, None, roles=("movable",), hands=2,
                      doc="both hands grasp one object (master and slave) and lift it; a following place puts it down with both")
 
 IK_RESTARTS = 4

@@ -41,11 +41,11 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-    from arms_bt.execution.sim import Simulation
-    from arms_bt.executive.budget import Budget
-    from arms_bt.executive.context import PlanningContext
     from arms_bt.manipulation import bimanual, phases, sets, two_arm_phases
     from arms_bt.manipulation.sets import Candidate
+    from arms_bt.physics.sim import Simulation
+    from arms_bt.planning.budget import Budget
+    from arms_bt.planning.context import PlanningContext
     from arms_bt.planning.timing import Trajectory
     from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
@@ -62,7 +62,7 @@ else:
     state = lazy_module("arms_bt.world.state")
 
 SPEC = BehaviourSpec(
-    "handover", 1, 1, None, "handover", roles=("movable",),
+    "handover", 1, 1, None, roles=("movable",),
     options=(OptionSpec("to", "arm", "the receiving arm", required=True),),
     doc="pass the held object from one hand to the other; both arms move",
 )
@@ -166,9 +166,9 @@ class Handover(Behaviour):
                 budget: Budget) -> Member | Rejection:
         """The receiver's poses and the path that brings both hands together, or why there are none."""
 
-        from arms_bt.executive.worlds import moved
         from arms_bt.manipulation.phases import CONTROL_DT
         from arms_bt.planning.collision import Held
+        from arms_bt.planning.context import moved
         from arms_bt.planning.dual_planner import TwoArmPlanner
         from arms_bt.planning.timing import TimingError, time_path
 

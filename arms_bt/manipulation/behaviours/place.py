@@ -28,11 +28,11 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-    from arms_bt.execution.sim import Simulation
-    from arms_bt.executive.budget import Budget
-    from arms_bt.executive.context import PlanningContext
     from arms_bt.manipulation import bimanual, phases, sets, two_hand_place
     from arms_bt.manipulation.sets import Candidate
+    from arms_bt.physics.sim import Simulation
+    from arms_bt.planning.budget import Budget
+    from arms_bt.planning.context import PlanningContext
     from arms_bt.scene.model import SceneModel
     from arms_bt.world import pose
     from arms_bt.world.state import WorldState
@@ -42,7 +42,7 @@ else:
     sets = lazy_module("arms_bt.manipulation.sets")
     pose = lazy_module("arms_bt.world.pose")
 
-SPEC = BehaviourSpec("place", 2, 2, None, "place", roles=("movable", "surface"),
+SPEC = BehaviourSpec("place", 2, 2, None, roles=("movable", "surface"),
                      doc="put the held primary on the secondary (a surface) and let go")
 
 AT_REST_SPEED = 0.01  # [m/s]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from arms_bt.manipulation.grasping import GraspBehaviour
 from arms_bt.manipulation.spec import BehaviourSpec
 
-SPEC = BehaviourSpec("power_grasp", 1, 1, None, "grasp", roles=("movable",),
+SPEC = BehaviourSpec("power_grasp", 1, 1, None, roles=("movable",),
                      doc="whole-hand grasp of the primary object, then lift")
 
 

@@ -31,10 +31,10 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-    from arms_bt.execution.sim import Simulation
-    from arms_bt.executive.worlds import ModelWorld, PhysicalWorld
     from arms_bt.manipulation import phases, sets
     from arms_bt.manipulation.sets import Candidate
+    from arms_bt.manipulation.world import PhysicalWorld, PredictedWorld
+    from arms_bt.physics.sim import Simulation
     from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
     from arms_bt.world import pose
@@ -46,7 +46,7 @@ else:
     model = lazy_module("arms_bt.scene.model")
     pose = lazy_module("arms_bt.world.pose")
 
-SPEC = BehaviourSpec("remove_nut", 2, 2, None, "tool", roles=("tool", "nut"),
+SPEC = BehaviourSpec("remove_nut", 2, 2, None, roles=("tool", "nut"),
                      doc="bring the held tool (primary) onto the nut (secondary), press the trigger until the nut is off")
 
 PRESS = 0.004  # [m] the seat is commanded this far past the nut's face: the float (12 mm) engages past 1 mm
@@ -131,7 +131,7 @@ class SeatAndFollow:
         """The driver must stay in the hand while it seats and turns the nut."""
         return phases.Watch((self.tool,), touches=frozenset((self.tool, self.nut)), slip=True)
 
-    def simulate(self, world: ModelWorld) -> None:
+    def simulate(self, world: PredictedWorld) -> None:
         world.set_arm(self.arm, self.planned[-1])
 
     def execute(self, world: PhysicalWorld) -> Iterator[None]:
@@ -212,7 +212,7 @@ class SocketWatch:
     def check(self, press: float) -> None:
         import numpy as np
 
-        from arms_bt.execution.monitor import MotionStopped
+        from arms_bt.physics.monitor import MotionStopped
 
         if not self.world.monitor.enabled:
             return  # --monitor off: a baseline that watches nothing

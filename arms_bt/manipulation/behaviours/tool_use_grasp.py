@@ -5,7 +5,7 @@ from __future__ import annotations
 from arms_bt.manipulation.grasping import GraspBehaviour
 from arms_bt.manipulation.spec import BehaviourSpec
 
-SPEC = BehaviourSpec("tool_use_grasp", 1, 1, None, "grasp", roles=("tool",),
+SPEC = BehaviourSpec("tool_use_grasp", 1, 1, None, roles=("tool",),
                      doc="grasp that leaves the tool's trigger under a finger and its working end free")
 
 

@@ -27,12 +27,12 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from arms_bt import interrupts
+from arms_bt import interrupts, settings
 from arms_bt.errors import ArmsBtError
 from arms_bt.planning.compiled import kernel
 
 if TYPE_CHECKING:
-    from arms_bt.execution.sim import Simulation
+    from arms_bt.physics.sim import Simulation
 
 __all__ = ["CompiledServo", "bind"]
 
@@ -175,7 +175,7 @@ class CompiledServo:
 def bind(sim: Simulation) -> CompiledServo | None:
     """The compiled servo for ``sim``, or None where MuJoCo's memory is not laid out as the kernel reads it (or
     ``ARMS_BT_SERVO=python`` asks for the Python loop)."""
-    if os.environ.get("ARMS_BT_SERVO") == "python":
+    if settings.python_servo():
         return None
     functions = _functions()
     if functions is None or not all(functions):

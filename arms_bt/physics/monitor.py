@@ -1,6 +1,6 @@
 """The execution monitor: what W_est shows while a motion runs, against what verification predicted.
 
-Each phase declares what it expects (:class:`~arms_bt.manipulation.phases.Watch`):
+Each phase declares what it expects (:class:`~arms_bt.physics.watch.Watch`):
 the objects that stay in the hand, and whether the arm may touch anything
 at all. :meth:`Monitor.check` reads the estimator's tactile Gr (both pads on
 the object) and MuJoCo's contact list and joint encoders, never a
@@ -27,9 +27,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from arms_bt.errors import ArmsBtError
-from arms_bt.execution.estimator import ORIENTATION_NOISE_PER_METRE, Estimator
-from arms_bt.execution.sim import Simulation
-from arms_bt.manipulation.phases import Watch
+from arms_bt.physics.estimator import ORIENTATION_NOISE_PER_METRE, Estimator
+from arms_bt.physics.sim import Simulation
+from arms_bt.physics.watch import Watch
 from arms_bt.reasons import Reason, Rejection
 from arms_bt.scene.model import as_slice
 from arms_bt.world.pose import angle_between, distance

@@ -11,14 +11,14 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from arms_bt.execution.mechanisms import Mechanisms
-from arms_bt.execution.payload import PayloadCompensation
-from arms_bt.execution.servo import bind
+from arms_bt.physics.mechanisms import Mechanisms
+from arms_bt.physics.payload import PayloadCompensation
+from arms_bt.physics.servo import bind
 from arms_bt.scene.model import GRIP_OPEN, SceneModel
 from arms_bt.world.pose import Mat4, rot_z
 
 if TYPE_CHECKING:
-    from arms_bt.execution.servo import CompiledServo
+    from arms_bt.physics.servo import CompiledServo
 
 _I4 = np.eye(4)
 _I4.setflags(write=False)
@@ -60,7 +60,7 @@ class Simulation:
 
     @property
     def compiled(self) -> bool:
-        """Whether servo updates can run compiled here (arms_bt/execution/servo.py), not only in Python."""
+        """Whether servo updates can run compiled here (arms_bt/physics/servo.py), not only in Python."""
         return self._servo is not None
 
     @property

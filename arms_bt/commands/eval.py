@@ -1,11 +1,22 @@
-"""The arguments of ``arms-bt eval`` (kept apart so that building the CLI's parser imports nothing heavy)."""
+"""``arms-bt eval``: its arguments and the command; the work is :func:`arms_bt.evaluation.evaluate.evaluate`.
+
+    arms-bt eval FILE... [--task NAME] --seeds 0-999 [--noise 0,0.003,0.01] --out DIR
+                 [--workers N] [--backend local|ray] [--ray-address ADDRESS] [--timeout SECONDS]
+
+Building the parser imports only evaluation.jobs (the standard library): the rest of the evaluation package is
+imported when the command runs.
+"""
 
 from __future__ import annotations
 
+import argparse
+import sys
 from pathlib import Path
 from typing import Any
 
-DEFAULT_TIMEOUT = 300.0  # [s] wall-clock guard per job
+from arms_bt.errors import InputError
+from arms_bt.evaluation.jobs import DEFAULT_TIMEOUT
+from arms_bt.outcomes import ExitCode
 
 
 def add_parser(sub: Any) -> None:
@@ -30,3 +41,31 @@ def add_parser(sub: Any) -> None:
     e.add_argument("--recovery", choices=("on", "off"), default="on", help="as for `arms-bt run` (default on)")
     e.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT, metavar="SECONDS",
                    help=f"wall-clock guard per job; past it the job is an error and its worker is replaced (default {DEFAULT_TIMEOUT:g})")
+
+
+def run(args: argparse.Namespace) -> int:
+    """The CLI's eval: exit 0 when every job ran, 130 when interrupted (InputError goes to the caller)."""
+    from arms_bt.evaluation.evaluate import SUMMARY, evaluate
+    from arms_bt.evaluation.jobs import conditions, make_jobs, parse_noises, parse_seeds
+    from arms_bt.physics.perturb import Perturbation
+
+    for spec in args.perturb:
+        try:
+            Perturbation.parse(spec)
+        except ValueError as exc:
+            raise InputError(f"--perturb {exc}") from None
+    jobs = make_jobs(list(args.files), args.task, parse_seeds(args.seeds), parse_noises(args.noise),
+                     conditions(args.perturb, args.monitor == "on", args.recovery == "on"))
+    if args.ray_address is not None and args.backend != "ray":
+        raise InputError("--ray-address needs --backend ray")
+    outcome = evaluate(jobs, args.out, workers=args.workers, backend=args.backend, ray_address=args.ray_address,
+                       job_timeout=args.timeout)
+    print((args.out / SUMMARY).read_text(encoding="utf-8"), end="")
+    rate = outcome.ran / outcome.wall if outcome.wall > 0 and outcome.ran else 0.0
+    start = f"{outcome.start_up:.1f} s starting workers, " if outcome.start_up is not None else ""
+    print(f"{outcome.ran} job(s) run in {outcome.wall:.1f} s ({start}last row at {outcome.last_row:.1f} s; {rate:.2f} jobs/s), "
+          f"{outcome.skipped} already done; results in {args.out}", file=sys.stderr)
+    if outcome.interrupted:
+        print("arms-bt: interrupted; every finished job's row is kept: run the same command to go on", file=sys.stderr)
+        return ExitCode.INTERRUPTED
+    return ExitCode.OK

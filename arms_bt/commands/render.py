@@ -46,9 +46,9 @@ def run(args: argparse.Namespace) -> int:
     check_outputs([("-o", out)], inputs=[args.file] + ([args.report] if args.report is not None else []))
     report = load_report(args.report) if args.report is not None else None
 
+    from arms_bt.dsl.load import load_task
     from arms_bt.executive.tree import compile_task
     from arms_bt.observe.render import render
-    from arms_bt.session import load_task
 
     _, task, _ = load_task(args.file, args.task)
     name = task.name.text

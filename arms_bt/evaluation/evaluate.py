@@ -1,7 +1,4 @@
-"""``arms-bt eval``: success rates over many seeds, resumable, on a local pool or Ray.
-
-    arms-bt eval FILE... [--task NAME] --seeds 0-999 [--noise 0,0.003,0.01] --out DIR
-                 [--workers N] [--backend local|ray] [--ray-address ADDRESS] [--timeout SECONDS]
+"""Success rates over many seeds, resumable, on a local pool or Ray: :func:`evaluate`, the Python API of ``arms-bt eval``.
 
 DIR holds results.jsonl (one row per job, appended and fsynced as each ends),
 results.parquet, summary.md and the plots. Running the same command again
@@ -10,9 +7,7 @@ runs only the jobs that have no row yet.
 
 from __future__ import annotations
 
-import argparse
 import os
-import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -20,8 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from arms_bt.errors import InputError
-from arms_bt.evaluation.arguments import DEFAULT_TIMEOUT
-from arms_bt.evaluation.jobs import Job, conditions, make_jobs, parse_noises, parse_seeds
+from arms_bt.evaluation.jobs import DEFAULT_TIMEOUT, Job
 from arms_bt.evaluation.pool import Hook, LocalPool
 from arms_bt.evaluation.progress import Progress
 from arms_bt.evaluation.store import RESULTS, ResultStore, ensure_folder
@@ -122,29 +116,3 @@ def write_outputs(store: ResultStore, outcome: Outcome, out: Path, total: int) -
     store.write_parquet()
     write_plots(outcome.rows, gs, out)
     return text
-
-
-def run(args: argparse.Namespace) -> int:
-    """The CLI's eval: exit 0 when every job ran, 130 when interrupted (InputError goes to the caller)."""
-    from arms_bt.execution.perturb import Perturbation
-
-    for spec in args.perturb:
-        try:
-            Perturbation.parse(spec)
-        except ValueError as exc:
-            raise InputError(f"--perturb {exc}") from None
-    jobs = make_jobs(list(args.files), args.task, parse_seeds(args.seeds), parse_noises(args.noise),
-                     conditions(args.perturb, args.monitor == "on", args.recovery == "on"))
-    if args.ray_address is not None and args.backend != "ray":
-        raise InputError("--ray-address needs --backend ray")
-    outcome = evaluate(jobs, args.out, workers=args.workers, backend=args.backend, ray_address=args.ray_address,
-                       job_timeout=args.timeout)
-    print((args.out / SUMMARY).read_text(encoding="utf-8"), end="")
-    rate = outcome.ran / outcome.wall if outcome.wall > 0 and outcome.ran else 0.0
-    start = f"{outcome.start_up:.1f} s starting workers, " if outcome.start_up is not None else ""
-    print(f"{outcome.ran} job(s) run in {outcome.wall:.1f} s ({start}last row at {outcome.last_row:.1f} s; {rate:.2f} jobs/s), "
-          f"{outcome.skipped} already done; results in {args.out}", file=sys.stderr)
-    if outcome.interrupted:
-        print("arms-bt: interrupted; every finished job's row is kept: run the same command to go on", file=sys.stderr)
-        return 130
-    return 0

@@ -15,18 +15,36 @@ hard links and its inode stay, and a symlink is written through to its target.
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from arms_bt import interrupts
 from arms_bt.dsl.diagnostics import Diagnostic, format_diagnostic
 from arms_bt.dsl.fmt import format_bytes
 from arms_bt.errors import InputError
+from arms_bt.outcomes import ExitCode
 
-EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_OUTPUT = 0, 1, 2, 4
+
+def add_parser(sub: Any) -> None:
+    f = sub.add_parser(
+        "fmt", help="lay task files out canonically (rewrites them in place)",
+        description="Rewrite .task files in the canonical layout, comments kept; say on stderr which changed. "
+                    "A folder stands for its .task files (recursively); - reads standard input and writes standard "
+                    "output. A file with syntax errors is not touched: its errors are printed and the exit status "
+                    "is 2. Exit status: 0 done (or, with --check, already formatted); 1 --check found files to "
+                    "reformat; 2 bad input; 3 internal error.")
+    f.add_argument("files", nargs="+", metavar="FILE", help="a .task file, a folder, or - for standard input")
+    f.add_argument("--check", action="store_true",
+                   help="write nothing; list the files that would change and exit 1 if there are any")
+
+
+def run(args: argparse.Namespace) -> int:
+    return run_fmt(args.files, args.check)
 
 
 def _fmt_paths(names: Sequence[str]) -> list[Path | None]:
@@ -48,7 +66,7 @@ def _fmt_paths(names: Sequence[str]) -> list[Path | None]:
 
 def run_fmt(names: Sequence[str], check: bool) -> int:
     """``arms-bt fmt``: rewrite (or with ``check``, only list) the files whose layout is not canonical."""
-    worst, changed, unchanged, bad = EXIT_OK, 0, 0, 0
+    worst, changed, unchanged, bad = ExitCode.OK, 0, 0, 0
     paths = _fmt_paths(names)
     for path in paths:
         shown = "<stdin>" if path is None else str(path)
@@ -59,11 +77,11 @@ def run_fmt(names: Sequence[str], check: bool) -> int:
                 data = path.read_bytes()
             except OSError as exc:
                 print(f"arms-bt: cannot read {path}: {exc.strerror or exc}", file=sys.stderr)
-                worst, bad = EXIT_INPUT, bad + 1
+                worst, bad = ExitCode.INPUT, bad + 1
                 continue
         if path is not None and (why := _not_writable(path)) is not None and not check:
             print(f"arms-bt: {shown}: {why}: not reformatted", file=sys.stderr)
-            worst, bad = max(worst, EXIT_INPUT), bad + 1
+            worst, bad = max(worst, ExitCode.INPUT), bad + 1
             continue
         result = format_bytes(data, shown)
         diagnostics = result.diagnostics if result.formatted is None else _no_scene(result.source, result.formatted, shown)
@@ -71,7 +89,7 @@ def run_fmt(names: Sequence[str], check: bool) -> int:
             for d in diagnostics:
                 print(format_diagnostic(d, result.source), file=sys.stderr)
             print(f"{shown}: not formatted: {len(diagnostics)} error(s)", file=sys.stderr)
-            worst, bad = max(worst, EXIT_INPUT), bad + 1
+            worst, bad = max(worst, ExitCode.INPUT), bad + 1
             continue
         if path is None and not check:
             sys.stdout.buffer.write(result.data)
@@ -82,13 +100,13 @@ def run_fmt(names: Sequence[str], check: bool) -> int:
         changed += 1
         if check:
             print(f"would reformat {shown}", file=sys.stderr)
-            worst = max(worst, EXIT_FAILED)
+            worst = max(worst, ExitCode.FAILED)
         elif path is not None:
             try:
                 rewrite_in_place(path, result.data)
             except OSError as exc:
                 print(f"arms-bt: {shown}: cannot rewrite: {exc}", file=sys.stderr)
-                worst, bad = max(worst, EXIT_OUTPUT), bad + 1
+                worst, bad = max(worst, ExitCode.OUTPUT), bad + 1
                 continue
             print(f"reformatted {shown}", file=sys.stderr)
     if paths == [None]:  # a filter: the text (or the exit status) says it all

@@ -33,7 +33,7 @@ import mujoco
 import numpy as np
 
 from arms_bt.errors import InputError
-from arms_bt.execution.sim import Simulation
+from arms_bt.physics.sim import Simulation
 from arms_bt.scene.model import GRIP_OPEN
 
 __all__ = ["KINDS", "Perturbation", "Perturber"]

@@ -14,17 +14,24 @@ applied forces.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import mujoco
 import numpy as np
 
 from arms_bt.scene.model import SceneModel, as_slice
 
-if TYPE_CHECKING:
-    from arms_bt.execution.sim import Simulation
-
 __all__ = ["PayloadCompensation"]
+
+
+class Simulation(Protocol):
+    """What the controller reads of the simulation (arms_bt/physics/sim.py runs it; named here, not imported,
+    so that sim.py may import this module)."""
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+
+    def held(self) -> tuple[tuple[str, str], ...]: ...
 
 
 class PayloadCompensation:

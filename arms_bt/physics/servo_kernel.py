@@ -22,7 +22,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
-from arms_bt.execution.servo import DONE, DUE, PAIRS, TRACKING, WARNING  # why a run of updates stopped
+from arms_bt.physics.servo import DONE, DUE, PAIRS, TRACKING, WARNING  # why a run of updates stopped
 
 
 @intrinsic

@@ -24,7 +24,7 @@ import math
 import mujoco
 import numpy as np
 
-from arms_bt.execution.sim import Simulation
+from arms_bt.physics.sim import Simulation
 from arms_bt.world.pose import angle_between, distance, from_quat, inv, quat
 from arms_bt.world.state import Grasp, WorldState
 

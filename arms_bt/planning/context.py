@@ -1,4 +1,9 @@
-"""What planning needs, loaded once per scene: IK and planners per arm, seeded generators."""
+"""What planning needs, loaded once per scene: IK and planners per arm, seeded generators.
+
+One PlanningContext per (scene, seed) and run: it seeds OMPL's process-wide generator when made
+(:func:`~arms_bt.planning.joint_planner.seed_planning`), so two contexts alive in one process share that
+generator; the session makes one per run.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +17,8 @@ from arms_bt.planning.joint_planner import JointPlanner, seed_planning
 from arms_bt.scene.model import SceneModel
 from arms_bt.world.pose import Mat4
 from arms_bt.world.state import WorldState
+
+__all__ = ["PlanningContext", "moved"]
 
 
 class PlanningContext:
@@ -52,3 +59,12 @@ class PlanningContext:
 
     def site_pose(self, world: WorldState, arm: str, q: NDArray[np.float64]) -> Mat4:
         return self.ik[arm].fk(q, self.qpos(world))
+
+
+def moved(ctx: PlanningContext, world: WorldState, arm: str, q: np.ndarray) -> WorldState:
+    """The world after ``arm`` moved to q: a held object moves with the hand."""
+    w = world.with_arm(arm, q)
+    grasp = w.grasp_of(arm)
+    if grasp is not None:
+        w = w.with_object(grasp.object, ctx.site_pose(w, arm, q) @ grasp.T_site_object)
+    return w
