@@ -23,6 +23,8 @@ class Reason(Enum):
     NO_PATH = "no collision-free path"
     BUDGET = "budget exhausted"
     NOT_HELD = "object not held by this arm"
+    NOT_UPRIGHT = "not resting as its manipulation set assumes"
+    BAD_OPTION = "an option the node cannot use"
     LATER_MEMBER_FAILED = "planned, but a later linked member failed from it"
     PLANNED = "planned"
     # verification: what became of a node
@@ -34,6 +36,7 @@ class Reason(Enum):
     STILL_HELD = "still held"
     NOT_SUPPORTED = "not on the surface"
     NOT_AT_REST = "still moving"
+    OFF_TARGET = "not where the behaviour should have left it"
     TOUCHED = "touched by a hand"
     NEVER_RAN = "never ran"
     NOT_ENGAGED = "tool not engaged"

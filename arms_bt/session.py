@@ -228,13 +228,13 @@ def final_check(executor: Executor) -> list[FinalCheck]:
     last: dict[str, str] = {}
     for node in executor.ran:  # the last behaviour that ran on each object: a grasp after a place supersedes it
         step = executor.steps[node]
-        last[implementation(step.behaviour).lasting_key(step.objects)] = node
+        last[implementation(step.behaviour).lasting_key(step.call)] = node
     checks = []
     for node in last.values():
         step = executor.steps[node]
         if not implementation(step.behaviour).lasting:
             continue
-        checks.append(FinalCheck(node, step.behaviour, step.objects, implementation(step.behaviour).success(sim, step.arm, step.objects)))
+        checks.append(FinalCheck(node, step.behaviour, step.objects, implementation(step.behaviour).success(sim, step.call, step.member, step.after)))
     for node, step in executor.steps.items():
         if node not in executor.ran and implementation(step.behaviour).lasting and executor.on_executed_route(node):
             what = f"{step.behaviour}({', '.join(step.objects)})"

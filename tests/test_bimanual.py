@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from arms_bt.dsl.checker import check_source
 from arms_bt.errors import TaskFailed
@@ -22,7 +23,6 @@ from arms_bt.planning.closed_chain import chain_error
 from arms_bt.reasons import Reason
 from arms_bt.session import Request, Session
 
-ROOT = Path(__file__).resolve().parents[1]
 TASK = ROOT / "tasks" / "carry_bar.task"
 SEEDS = (0, 7)
 STAND = np.array([0.66, 0.0, 0.80])  # the stand's top face, middle (models/scenes/carry_bar.xml)
@@ -234,6 +234,7 @@ def test_the_recording_draws_both_arms_along_each_two_hand_motion(runs, rrd):
             assert f"/plan/carry_bar/linked/{node}/motion/{arm}" in printed.stdout, (node, arm)
 
 
+@pytest.mark.slow
 def test_where_the_straight_closed_chain_breaks_ompl_plans_the_lift_and_the_carry(monkeypatch):
     """With the straight master motions refused, the lift and the carry come from the OMPL closed-chain planner,
     and still keep the chain (the lowering, short and straight, is kept straight)."""

@@ -7,10 +7,11 @@ import subprocess
 import sys
 from pathlib import Path
 
+from conftest import ROOT
+
 from arms_bt.commands.cli import main
 from arms_bt.planning.budget import WORK_PER_SECOND, Budget
 
-ROOT = Path(__file__).resolve().parents[1]
 SOURCE = '''scene "tabletop"
 task t {
     linked {

@@ -6,10 +6,10 @@ import json
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
 from arms_bt.commands.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
 TASK = ROOT / "tasks" / "pick_place.task"
 DATA = Path(__file__).resolve().parent / "data"
 

@@ -5,18 +5,17 @@ from __future__ import annotations
 
 import subprocess
 import sys
-from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from arms_bt.planning.collision import PLANNING_MARGIN, ArmCollisionChecker, Held
 from arms_bt.planning.joint_planner import JointPlanner
 from arms_bt.planning.mujoco_reference import Labeller, mujoco_valid, near_contact_states
 from arms_bt.planning.validity import bisection_order
 
-ROOT = Path(__file__).resolve().parents[1]
 PENETRATION = 0.0005  # [m] a state MuJoCo finds penetrating deeper than this must be called invalid
 CLEARANCE = 0.002  # [m] a state MuJoCo finds clear by more than this must be called valid
 
@@ -170,6 +169,7 @@ def test_held_object_moves_with_the_hand(scene):
     assert bad == 0
 
 
+@pytest.mark.slow
 def test_planned_paths_are_collision_free_by_mujocos_own_check(scene):
     """200 queries between random valid configurations; each path re-checked every 0.002 rad by MuJoCo."""
     qpos = _home_qpos(scene)

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from arms_bt.commands.cli import main
 from arms_bt.evaluation.evaluate import evaluate
@@ -22,7 +23,6 @@ from arms_bt.evaluation.runner import VOLATILE_FIELDS, comparable_row, report_fi
 from arms_bt.evaluation.store import RESULTS, ResultStore
 from arms_bt.evaluation.summary import wilson
 
-ROOT = Path(__file__).resolve().parents[1]
 PICK_PLACE = ROOT / "tasks" / "pick_place.task"
 NOISE = 0.003
 SEEDS = (3, 7)
@@ -142,6 +142,7 @@ def test_seed_planning_reseeds_ompl_after_other_queries(scene):
     assert not np.array_equal(first.path, again_unseeded.path)  # the query draws random samples: seeding matters
 
 
+@pytest.mark.slow
 def test_ray_backend_gives_the_rows_of_the_local_pool(local_eval, tmp_path):
     ray = pytest.importorskip("ray")
     _, local_rows, _ = local_eval
@@ -155,6 +156,7 @@ def test_ray_backend_gives_the_rows_of_the_local_pool(local_eval, tmp_path):
     assert [comparable_row(r) for r in outcome.rows] == [comparable_row(local_rows[s]) for s in SEEDS]
 
 
+@pytest.mark.slow
 def test_sigint_then_the_same_command_runs_only_the_remaining_jobs(tmp_path):
     out = tmp_path / "out"
     args = ["eval", str(PICK_PLACE), "--seeds", "0-5", "--noise", str(NOISE), "--workers", "1", "--out", str(out)]
@@ -190,6 +192,7 @@ def _crash_or_hang(job) -> None:
         time.sleep(600)
 
 
+@pytest.mark.slow
 def test_a_job_that_segfaults_or_hangs_its_worker_is_an_error_and_the_eval_goes_on(tmp_path):
     jobs = make_jobs([PICK_PLACE], None, [5, 6, 3], [NOISE])
     outcome = evaluate(jobs, tmp_path, workers=1, job_timeout=4, before_job=_crash_or_hang, progress=False)

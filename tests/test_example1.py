@@ -14,12 +14,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+from conftest import ROOT
 from tools_support import load_tool
 
 from arms_bt.commands.cli import main
+from arms_bt.manipulation.call import Call
 from arms_bt.session import Request, Session
 
-ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).resolve().parent / "data"
 SEQ = DATA / "example1_seq.task"
 LINKED = DATA / "example1_linked.task"
@@ -83,9 +84,9 @@ def test_the_first_grasp_leaves_the_wrist_near_its_limits():
     assert (arm.lower[5], arm.upper[5], arm.lower[6], arm.upper[6]) == (-1.6, 0.0, -1.0, 1.5)
     world = Estimator(Simulation(scene, SEED), 0.0, SEED).estimate()
     grasps = generate_manipulation_set(PlanningContext(scene, SEED), world, implementation("tool_use_grasp"),
-                                       ("impact",), "right", Budget.for_timeout(2.0))
+                                       Call(("impact",), "right"), Budget.for_timeout(2.0))
     first = grasps.members[0]
-    assert first.candidate == "handle_back" and [m.candidate for m in grasps.members] == ["handle_back", "handle_back_turned"]
+    assert first.id == "handle_back" and [m.id for m in grasps.members] == ["handle_back", "handle_back_turned"]
     for q, j7_margin in ((first.q_contact, 0.2), (first.q_after, 0.3)):  # the hand closing on the handle; lifted
         assert 0.0 < q[6] - arm.lower[6] < j7_margin, q  # j7 -0.85, lifted -0.71, against its limit -1.0
         assert 0.0 < q[5] - arm.lower[5] < 0.1, q  # j6 -1.54, lifted -1.52, against its limit -1.6
@@ -105,16 +106,17 @@ def test_from_the_first_grasp_every_roll_that_seats_needs_j7_past_its_limits(tmp
     grasp = implementation("tool_use_grasp")
     cut = SceneModel(SCENE)
     world = Estimator(Simulation(cut, SEED), 0.0, SEED).estimate()
-    first = generate_manipulation_set(PlanningContext(cut, SEED), world, grasp, ("impact",), "right", Budget.for_timeout(2.0)).members[0]
-    assert first.candidate == "handle_back"
+    first = generate_manipulation_set(PlanningContext(cut, SEED), world, grasp, Call(("impact",), "right"),
+                                      Budget.for_timeout(2.0)).members[0]
+    assert first.id == "handle_back"
     lower, upper = cut.arms["right"].lower[6], cut.arms["right"].upper[6]
     for path, text in _generator().files(tmp_path, {"j6": (-1.6, 0.0), "j7": (-3.0, 3.0)}).items():
         path.write_text(text)
     ctx = PlanningContext(SceneModel(tmp_path / "impact_nut_wrist.xml"), SEED)
     assert (ctx.scene.arms["right"].lower[6], ctx.scene.arms["right"].upper[6]) == (-3.0, 3.0)
     held = ModelWorld(ctx, world)
-    run_to_end(move_for_behavior(held, grasp, first, ("impact",)))  # the driver held as handle_back holds it
-    rolls = generate_manipulation_set(ctx, held.world, implementation("remove_nut"), ("impact", "nut"), "right",
+    run_to_end(move_for_behavior(held, grasp, Call(("impact",), "right"), first))  # the driver held as handle_back holds it
+    rolls = generate_manipulation_set(ctx, held.world, implementation("remove_nut"), Call(("impact", "nut"), "right"),
                                       Budget.for_timeout(2.0))
     assert len(rolls.members) >= 3  # with j7 free the socket seats from this hold (rolls 330, 180, 300, ... in this scene)
     for m in rolls.members:

@@ -8,9 +8,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
+from arms_bt.errors import TaskFailed
 from arms_bt.manipulation.behaviours import implementation
 from arms_bt.manipulation.behaviours.handover import _receiver_grasps
+from arms_bt.manipulation.call import Call
 from arms_bt.manipulation.two_arm_phases import ReleaseWhenHeld
 from arms_bt.physics.sim import Simulation
 from arms_bt.reasons import Reason
@@ -19,9 +22,9 @@ from arms_bt.session import Request, Session
 from arms_bt.world.pose import inv
 from arms_bt.world.state import Grasp, WorldState
 
-ROOT = Path(__file__).resolve().parents[1]
 TASK = ROOT / "tasks" / "handover.task"
 SCENE = ROOT / "models" / "scenes" / "handover.xml"
+GIVE = Call(("block",), "left", (("to", "right"),))  # beh handover(block) arm left with to=right
 
 
 @pytest.fixture(scope="module")
@@ -30,6 +33,7 @@ def handover_scene():
 
 
 @pytest.mark.parametrize("seed", [0, 10])
+@pytest.mark.slow
 def test_the_block_passes_from_the_left_hand_to_the_right_and_into_the_tray(seed):
     session = Session(Request(TASK, None, seed=seed, noise=0.003), "run")
     session.run()
@@ -80,7 +84,7 @@ def test_the_giver_keeps_the_block_when_the_receiver_does_not_hold_it(handover_s
     steps = list(phase.execute(world))  # type: ignore[arg-type]
     assert len(steps) == 1 and sim.data.ctrl[left.grip_ctrl] == grip_before
     assert np.allclose(sim.data.ctrl[left.ctrl_adr], q_left)  # no retreat either
-    outcome = implementation("handover").success(sim, "left", ("block",))
+    outcome = implementation("handover").success(sim, GIVE, None, None)  # it reads neither the member nor the prediction
     assert not outcome.ok and outcome.rejection.reason is Reason.NOT_GRASPED
 
 
@@ -93,9 +97,38 @@ def test_receiving_grasps_put_the_pads_on_other_faces_than_the_givers(handover_s
         T_site_object = inv(giver.T)
         world = WorldState(arms={a: handover_scene.home for a in handover_scene.arms}, grippers={a: 0.0 for a in handover_scene.arms},
                            objects={"block": np.eye(4)}, grasps=(Grasp("left", "block", T_site_object),))
-        offered = behaviour.candidates(handover_scene, world, ("block",))
+        offered = behaviour.candidates(handover_scene, world, GIVE)
         assert 0 < len(offered) < len(load_set("block", "handover").candidates)
         for c in offered:
             assert abs(receiver[c.id][:3, 1] @ giver.T[:3, 1]) < 0.2  # closing directions square
     nobody = WorldState(arms={}, grippers={}, objects={"block": np.eye(4)})
-    assert behaviour.precondition(nobody, "left", ("block",)).reason is Reason.NOT_HELD
+    assert behaviour.precondition(nobody, GIVE).reason is Reason.NOT_HELD
+
+
+def _handover_task(tmp_path: Path, line: str) -> Path:
+    task = tmp_path / "give.task"
+    task.write_text(f'scene "handover"\ntask t {{\n    beh power_grasp(block) arm left\n    {line}\n}}\n')
+    return task
+
+
+def test_the_to_option_names_the_receiving_arm_and_reaches_the_behaviour(tmp_path):
+    """The receiver is the node's to=, not "the other arm": a beh without `arm` gives with the holder (left), and
+    to=left names that same arm, so verification refuses every candidate for that reason."""
+    given = Session(Request(_handover_task(tmp_path, "beh handover(block) with to=right"), None, seed=0), "verify")
+    given.verify()
+    (step,) = [b for b in given.report.behaviours if b["behaviour"] == "handover"]
+    assert (step["arm"], step["arms"]) == ("left", ["left", "right"])
+    assert given.report.behaviours[-1]["predicted"]["grasps"] == [["right", "block"]]
+    to_itself = Session(Request(_handover_task(tmp_path, "beh handover(block) with to=left"), None, seed=0), "verify")
+    with pytest.raises(TaskFailed):
+        to_itself.verify()
+    f = to_itself.report.failure
+    assert f["node"] == "t/handover(block)" and f["counts"] == {"an option the node cannot use (to=left names the giving arm)": f["tried"]}
+
+
+@pytest.mark.parametrize(("option", "code"), [("to=middle", "E012"), ("to=left", "E017")])
+def test_a_receiver_that_is_no_other_arm_of_the_scene_is_a_located_error(tmp_path, option, code):
+    from arms_bt.dsl.checker import check_file
+
+    result = check_file(_handover_task(tmp_path, f"beh handover(block) arm left with {option}"))
+    assert [(d.code, d.span.line, d.span.column) for d in result.diagnostics] == [(code, 4, 39)]

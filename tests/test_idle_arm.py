@@ -3,17 +3,15 @@ verification (the predicted world) and done in physics."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from arms_bt.errors import TaskFailed
 from arms_bt.executive import verify
 from arms_bt.executive.idle_arm import rest_pose
 from arms_bt.session import Request, Session
 
-ROOT = Path(__file__).resolve().parents[1]
 THROUGH_TABLE = ROOT / "tasks" / "through_table.task"
 PICK_PLACE = ROOT / "tasks" / "pick_place.task"
 GRASP_RIGHT = "through_table/linked/power_grasp(block) arm right"

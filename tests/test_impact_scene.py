@@ -13,6 +13,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from arms_bt.errors import InputError
 from arms_bt.kinematics.ik import ArmIK
@@ -22,7 +23,6 @@ from arms_bt.scene.declaration import PoseClass, load_declaration
 from arms_bt.scene.model import SceneModel
 from arms_bt.world.pose import angle_between
 
-ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "models" / "scenes" / "impact_nut.xml"
 PITCH = 0.002  # [m per turn]
 THREAD_LENGTH = 0.018  # [m]

@@ -30,7 +30,7 @@ class _Script:
 
     def __init__(self, draws: st.DataObject) -> None:
         self.draw, self.held = draws.draw, 0
-        self.step = lambda beh: SimpleNamespace(member=SimpleNamespace(candidate="c"), arm="right",
+        self.step = lambda beh: SimpleNamespace(member=SimpleNamespace(id="c"), arm="right",
                                                 path=SimpleNamespace(q=[0, 0], duration=1.0))
 
     def motion(self, *_: object):

@@ -18,7 +18,7 @@ from conftest import ROOT
 
 PACKAGE = ROOT / "arms_bt"
 
-BASE = ("__init__", "errors", "reasons", "outcomes", "settings", "resources", "lazy", "interrupts")
+BASE = ("__init__", "errors", "reasons", "outcomes", "settings", "caches", "resources", "lazy", "interrupts")
 """Modules of the package's top that every layer may use (they import no layer)."""
 
 LAYERS = ("world", "scene", "kinematics", "planning", "physics", "manipulation", "dsl", "executive", "observe",

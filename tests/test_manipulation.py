@@ -2,20 +2,20 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
+from conftest import ROOT
 
 from arms_bt.executive.atomic import generate_manipulation_set
 from arms_bt.manipulation.behaviours import implementation
+from arms_bt.manipulation.call import Call
 from arms_bt.manipulation.sets import load_set
 from arms_bt.physics.estimator import Estimator
 from arms_bt.physics.sim import Simulation
 from arms_bt.planning.budget import Budget
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_shipped_sets_are_what_the_generator_makes():
@@ -38,7 +38,7 @@ def test_grasp_candidates_close_across_the_block():
 def test_generated_members_reach_their_poses(scene, ctx):
     sim = Simulation(scene, seed=0)
     world = Estimator(sim, noise=0.0, seed=0).estimate()
-    result = generate_manipulation_set(ctx, world, implementation("power_grasp"), ("block",), "right", Budget.for_timeout(2.0))
+    result = generate_manipulation_set(ctx, world, implementation("power_grasp"), Call(("block",), "right"), Budget.for_timeout(2.0))
     assert result.members and sum(result.counts.values()) + len(result.members) == 8
     for m in result.members:
         for q, T in ((m.q_pre, m.poses.pre), (m.q_contact, m.poses.contact), (m.q_after, m.poses.after)):
@@ -46,3 +46,17 @@ def test_generated_members_reach_their_poses(scene, ctx):
             assert np.linalg.norm(reached[:3, 3] - T[:3, 3]) < 2e-3
     costs = [m.cost for m in result.members]
     assert costs == sorted(costs)  # grasps ranked by joint distance from where the arm is
+
+
+def test_caches_clear_makes_a_rewritten_set_file_read_again(tmp_path):
+    from arms_bt import caches
+
+    folder = tmp_path / "thing"
+    folder.mkdir()
+    entry = {"id": "a", "rank": 0, "T": np.eye(4).tolist(), "approach": 0.1, "lift": 0.1}
+    (folder / "power_grasp.json").write_text(json.dumps({"candidates": [entry]}))
+    assert [c.id for c in load_set("thing", "power_grasp", root=tmp_path).candidates] == ["a"]
+    (folder / "power_grasp.json").write_text(json.dumps({"candidates": [{**entry, "id": "b"}]}))
+    assert [c.id for c in load_set("thing", "power_grasp", root=tmp_path).candidates] == ["a"]  # kept for the process
+    caches.clear()
+    assert [c.id for c in load_set("thing", "power_grasp", root=tmp_path).candidates] == ["b"]

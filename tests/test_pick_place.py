@@ -51,13 +51,13 @@ def test_opening_the_fingers_mid_carry_drops_the_block():
     lifted = sim.object_pose("block")[2, 3]
     assert lifted > TABLE_TOP + 0.1
     assert session.estimator.estimate().holder_of("block") == arm
-    grasp = implementation("power_grasp")
-    assert grasp.success(sim, arm, ("block",)).ok
+    grasp, step = implementation("power_grasp"), next(s for s in plan.steps.values() if s.behaviour == "power_grasp")
+    assert grasp.success(sim, step.call, step.member, step.after).ok
     sim.data.ctrl[sim.scene.arms[arm].grip_ctrl] = 0.05  # open
     sim.run(1.0)
     assert sim.object_pose("block")[2, 3] < TABLE_TOP + 0.05
     assert session.estimator.estimate().holder_of("block") is None
-    outcome = grasp.success(sim, arm, ("block",))
+    outcome = grasp.success(sim, step.call, step.member, step.after)
     assert not outcome.ok and outcome.rejection.reason is Reason.NOT_GRASPED
 
 

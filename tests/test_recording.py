@@ -86,6 +86,7 @@ def test_verify_records_the_candidates(tmp_path, command):
     assert "candidates" in _entities(rrd)
 
 
+@pytest.mark.slow
 def test_ctrl_c_in_a_real_run_leaves_report_and_recording(tmp_path):
     """A real SIGINT to the process while it executes at real-time pace."""
     import signal

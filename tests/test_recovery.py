@@ -2,30 +2,17 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
+from conftest import ROOT, run_task
 
-from arms_bt.errors import InputError, TaskFailed
+from arms_bt.errors import InputError
 from arms_bt.physics.perturb import Perturbation
 from arms_bt.reasons import Reason
-from arms_bt.session import Request, Session
+from arms_bt.session import Session
 
-ROOT = Path(__file__).resolve().parents[1]
 PICK_PLACE = ROOT / "tasks" / "pick_place.task"
-SCENES: dict = {}  # each scene loaded once for this module
 CARRY = "place(block, tray)/MOVE ARM USING PLAN"
 DROP = f"open:all@before={CARRY}+0.5"  # half a second into the carry towards the tray
-
-
-def _run(path: Path, seed: int, *perturb: str, noise: float = 0.003, **options: bool) -> Session:
-    request = Request(path, None, seed, noise, perturb=tuple(Perturbation.parse(p) for p in perturb), **options)
-    session = Session(request, "run", scenes=SCENES)
-    try:
-        session.run()
-    except TaskFailed:
-        pass
-    return session
 
 
 def _events(session: Session, text: str) -> list[dict]:
@@ -33,7 +20,7 @@ def _events(session: Session, text: str) -> list[dict]:
 
 
 def test_a_drop_mid_carry_is_noticed_at_once_and_the_block_grasped_again_where_it_landed():
-    session = _run(PICK_PLACE, 0, DROP)
+    session = run_task(PICK_PLACE, 0, DROP)
     r = session.report
     (applied,) = r.perturbations
     lost = _events(session, "lost grasp of block at t=")[0]
@@ -48,7 +35,7 @@ def test_a_drop_mid_carry_is_noticed_at_once_and_the_block_grasped_again_where_i
 
 
 def test_with_recovery_off_the_same_drop_fails_the_run_with_its_reason():
-    session = _run(PICK_PLACE, 0, DROP, recovery=False)
+    session = run_task(PICK_PLACE, 0, DROP, recovery=False)
     r = session.report
     assert r.status == "failure" and not r.recoveries
     assert r.failure["reason"] == Reason.LOST_GRASP.value
@@ -56,14 +43,14 @@ def test_with_recovery_off_the_same_drop_fails_the_run_with_its_reason():
 
 
 def test_with_the_monitor_off_the_drop_is_found_only_when_the_place_ends():
-    session = _run(PICK_PLACE, 0, DROP, monitor=False, recovery=False)
+    session = run_task(PICK_PLACE, 0, DROP, monitor=False, recovery=False)
     r = session.report
     assert not _events(session, "lost grasp")
     assert r.status == "failure" and r.failure["node"].endswith("place(block, tray)")
 
 
 def test_a_block_moved_after_verification_is_replanned_from_where_it_is():
-    session = _run(PICK_PLACE, 0, "move:block:0.03,0,0@start", "rotate:block:30@start")
+    session = run_task(PICK_PLACE, 0, "move:block:0.03,0,0@start", "rotate:block:30@start")
     r = session.report
     assert r.status == "success"
     first = r.replans[0]
@@ -75,7 +62,7 @@ def test_retry_two_succeeds_after_the_block_is_pushed_during_the_first_approach(
     task = tmp_path / "retry.task"
     task.write_text('scene "tabletop"\n\ntask pick_place {\n    estimate\n    linked {\n'
                     '        beh power_grasp(block) with retry=2\n        beh place(block, tray)\n    }\n}\n')
-    session = _run(task, 0, "move:block:0.06,0.0,0@before=power_grasp(block)/MOVE FOR BEHAVIOR+0.3")
+    session = run_task(task, 0, "move:block:0.06,0.0,0@before=power_grasp(block)/MOVE FOR BEHAVIOR+0.3")
     r = session.report
     failed = [e for e in r.events if e["node"].endswith("power_grasp(block)/MOVE FOR BEHAVIOR") and "FAILURE" in e["message"]]
     assert len(failed) == 1  # the first attempt closed on nothing
@@ -85,9 +72,9 @@ def test_retry_two_succeeds_after_the_block_is_pushed_during_the_first_approach(
 
 def test_a_perturbation_naming_no_node_or_object_is_refused_before_any_work():
     with pytest.raises(InputError, match="no node"):
-        _run(PICK_PLACE, 0, "open:right@before=no_such_node")
+        run_task(PICK_PLACE, 0, "open:right@before=no_such_node")
     with pytest.raises(InputError, match="not 'blok'"):
-        _run(PICK_PLACE, 0, "move:blok:0,0,0.1@start")
+        run_task(PICK_PLACE, 0, "move:blok:0,0,0.1@start")
 
 
 @pytest.mark.parametrize("text, message", [
@@ -112,7 +99,7 @@ def test_perturbation_points_parse():
 
 def test_a_driver_slipping_in_the_hand_during_remove_nut_is_detected_and_explained():
     slip = "friction:impact:0.05@before=remove_nut(impact, nut) arm right/MOVE FOR BEHAVIOR+0.5"
-    session = _run(ROOT / "tasks" / "remove_nut.task", 3, slip)
+    session = run_task(ROOT / "tasks" / "remove_nut.task", 3, slip)
     r = session.report
     lost = _events(session, "lost grasp of impact at t=")[0]
     assert lost["node"].endswith("route direct/linked/remove_nut(impact, nut) arm right")
@@ -126,7 +113,7 @@ def test_a_driver_slipping_in_the_hand_during_remove_nut_is_detected_and_explain
 
 def test_ten_millimetres_of_noise_near_the_tray_still_picks_and_places():
     """Seed 4 puts the block by the tray: one 10 mm look put it into the tray's wall; four looks of it at rest do not."""
-    session = _run(PICK_PLACE, 4, noise=0.01)
+    session = run_task(PICK_PLACE, 4, noise=0.01)
     assert session.report.status == "success" and session.report.final_check[0]["ok"]
 
 
@@ -136,7 +123,7 @@ def test_a_socket_pushed_off_the_nut_mid_turn_stops_the_behaviour_and_says_so():
     stops MOVE FOR BEHAVIOR with "socket off the nut" well before the trigger's 8 s deadline would have, and the
     failure names it."""
     behaviour = "remove_nut(impact, nut) arm right/MOVE FOR BEHAVIOR"
-    session = _run(ROOT / "tasks" / "remove_nut.task", 3, f"move:impact:0.012,0,0@before={behaviour}+2.0")
+    session = run_task(ROOT / "tasks" / "remove_nut.task", 3, f"move:impact:0.012,0,0@before={behaviour}+2.0")
     r = session.report
     off = _events(session, "socket off the nut")
     assert off and off[-1]["node"].endswith("route direct/linked/" + behaviour), off
@@ -149,7 +136,7 @@ def test_a_driver_pushed_along_its_grip_mid_turn_is_a_slip_in_the_hand():
     """Pushed 25 mm along the pads (they still touch it: no lost grasp), the driver sits elsewhere in the hand:
     W_est's in-hand offset moves beyond the slip bound and the turn stops within a few looks, saying how far."""
     behaviour = "remove_nut(impact, nut) arm right/MOVE FOR BEHAVIOR"
-    session = _run(ROOT / "tasks" / "remove_nut.task", 3, f"move:impact:0.025,0,0@before={behaviour}+3.0")
+    session = run_task(ROOT / "tasks" / "remove_nut.task", 3, f"move:impact:0.025,0,0@before={behaviour}+3.0")
     r = session.report
     slipped = _events(session, "slipped in the hand (impact moved")
     assert slipped and slipped[-1]["node"].endswith("route direct/linked/" + behaviour), slipped
@@ -167,7 +154,7 @@ def test_a_hand_stopped_beside_the_standing_driver_backs_out_before_the_new_appr
     along its approach axis and then lifts it, so the re-planned approach starts clear of the driver (lifting alone left
     it "in collision with impact at the start"). The perturbation makes the contact happen on any CPU (a seed's noise
     alone made it happen on one)."""
-    session = _run(ROOT / "tasks" / "remove_nut.task", 38, f"move:impact:-0.05,0,0@before={REGRASP_TRANSIT}+3.7")
+    session = run_task(ROOT / "tasks" / "remove_nut.task", 38, f"move:impact:-0.05,0,0@before={REGRASP_TRANSIT}+3.7")
     r = session.report
     stop = next(e for e in r.events if e["message"].startswith("unplanned contact: right/finger") and "with impact" in e["message"])
     assert stop["node"].endswith("route regrasp/linked/tool_use_grasp(impact) arm right")

@@ -11,22 +11,16 @@ not be timed by toppra (planning/timing.py). Sweeps over many seeds are
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
+from conftest import TASKS, run_task
 
-from arms_bt.session import Request, Session
-
-TASKS = Path(__file__).resolve().parents[1] / "tasks"
 TABLE_TOP = 0.70  # [m]
 BLOCK_HALF = 0.025  # [m]
 TRAY_XY, TRAY_HALF = (0.66, 0.0), 0.11  # [m] the tray's centre and half-width
 
 
 def _run(name: str, seed: int):
-    session = Session(Request(TASKS / name, None, seed=seed, noise=0.003), "run")
-    session.run()
-    return session.report
+    return run_task(TASKS / name, seed).report
 
 
 def _back_on_the_table(report) -> None:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pydot
 import pytest
+from conftest import ROOT
 
 from arms_bt.commands import render as render_command
 from arms_bt.dsl.load import load_task
@@ -18,7 +19,6 @@ from arms_bt.errors import InputError
 from arms_bt.executive.tree import BehSeq, compile_task
 from arms_bt.observe.render import KINDS, OUTCOMES, dot_graph, render, to_dot
 
-ROOT = Path(__file__).resolve().parents[1]
 PICK_PLACE = ROOT / "tasks" / "pick_place.task"
 ATOMIC = ["ESTIMATE WORLD STATE", "GENERATE MANIPULATION SET", "PLAN ARM TO POSE", "MOVE ARM USING PLAN", "MOVE FOR BEHAVIOR"]
 ROUTES = '''scene "tabletop"

@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
+from conftest import ROOT
 from tools_support import load_tool
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_replaying_a_runs_commands_through_bare_mj_step_reaches_the_same_final_state(scene, monkeypatch):

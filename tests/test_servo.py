@@ -5,16 +5,15 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
+from conftest import ROOT
 
 from arms_bt.errors import TaskFailed
 from arms_bt.physics.perturb import Perturbation
 from arms_bt.reasons import Reason
 from arms_bt.session import Request, Session
 
-ROOT = Path(__file__).resolve().parents[1]
 PICK_PLACE = ROOT / "tasks" / "pick_place.task"
 DROP = "open:all@before=place(block, tray)/MOVE ARM USING PLAN+0.5"
 

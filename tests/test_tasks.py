@@ -10,6 +10,7 @@ from pathlib import Path
 
 import py_trees
 import pytest
+from conftest import ROOT
 
 from arms_bt.commands.cli import main
 from arms_bt.dsl import check_file
@@ -17,7 +18,6 @@ from arms_bt.dsl.load import load_task
 from arms_bt.executive.tree import BehSeq, ChooseNode, compile_task
 from arms_bt.observe.render import render
 
-ROOT = Path(__file__).resolve().parents[1]
 TASK_FILES = sorted((ROOT / "tasks").glob("*.task"))
 TASKS = [(path, task.name.text) for path in TASK_FILES for task in check_file(path).program.tasks]
 

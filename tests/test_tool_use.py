@@ -7,24 +7,19 @@ import re
 from pathlib import Path
 
 import pytest
+from conftest import ROOT, run_task
 
 from arms_bt.commands.cli import main
 from arms_bt.errors import TaskFailed
 from arms_bt.manipulation.behaviours import implementation
+from arms_bt.manipulation.call import Call
 from arms_bt.reasons import Reason
 from arms_bt.session import Request, Session
 
-ROOT = Path(__file__).resolve().parents[1]
 TASK = ROOT / "tasks" / "remove_nut.task"
 SCENE = ROOT / "models" / "scenes" / "impact_nut.xml"
 DIRECT_SEED = 3  # the driver stands upright where the right hand reaches its handle and, holding it, the nut
 REGRASP_SEED = 0  # the driver lies on its side: the tool-use grasp would put the hand into the table
-
-
-def _run(task: Path, seed: int) -> Session:
-    session = Session(Request(task, None, seed=seed, noise=0.003), "run")
-    session.run()
-    return session
 
 
 def _removed(session: Session) -> dict:
@@ -34,7 +29,7 @@ def _removed(session: Session) -> dict:
 
 
 def test_the_direct_route_takes_the_nut_off_in_physics():
-    session = _run(TASK, DIRECT_SEED)
+    session = run_task(TASK, DIRECT_SEED)
     r = session.report
     assert r.status == "success" and r.routes == {"remove_nut/choose": "route direct"}
     assert [b["behaviour"] for b in r.behaviours] == ["tool_use_grasp", "remove_nut"]
@@ -47,7 +42,7 @@ def test_the_direct_route_takes_the_nut_off_in_physics():
 
 
 def test_the_regrasp_route_stands_the_driver_up_first(tmp_path):
-    session = _run(TASK, REGRASP_SEED)
+    session = run_task(TASK, REGRASP_SEED)
     r = session.report
     assert r.status == "success" and r.routes == {"remove_nut/choose": "route regrasp"}
     assert [b["behaviour"] for b in r.behaviours] == ["power_grasp", "place", "tool_use_grasp", "remove_nut"]
@@ -76,9 +71,10 @@ def _trigger_down(xml: str) -> str:
                   '<text name="arms_bt:pose_classes:impact" data="trigger_down"/>', xml)
 
 
+@pytest.mark.slow
 def test_a_driver_lying_trigger_down_is_stood_up_before_use(tmp_path):
     task = _variant(tmp_path, "impact_trigger_down", _trigger_down)
-    session = _run(task, 1)
+    session = run_task(task, 1)
     r = session.report
     assert session.sim.pose_classes == {"impact": "trigger_down"}
     assert r.status == "success" and r.routes == {"remove_nut/choose": "route regrasp"}
@@ -116,9 +112,10 @@ def test_remove_nuts_success_test_fails_while_the_nut_is_on_its_thread(scene_imp
     from arms_bt.physics.sim import Simulation
 
     sim = Simulation(scene_impact, DIRECT_SEED)
-    outcome = implementation("remove_nut").success(sim, "right", ("impact", "nut"))
+    # these end-conditions read neither the member nor the prediction
+    outcome = implementation("remove_nut").success(sim, Call(("impact", "nut"), "right"), None, None)
     assert not outcome.ok and outcome.rejection.reason is Reason.NOT_REMOVED
-    grasp = implementation("tool_use_grasp").success(sim, "right", ("impact",))  # the hand is open, far from the handle
+    grasp = implementation("tool_use_grasp").success(sim, Call(("impact",), "right"), None, None)  # the hand is open, far from the handle
     assert not grasp.ok and grasp.rejection.reason is Reason.NOT_GRASPED
 
 
@@ -139,8 +136,9 @@ def test_a_task_that_cannot_hold_the_tool_fails_remove_nut_for_its_reason(tmp_pa
     assert f["counts"] == {"object not held by this arm": f["tried"]} and f["tried"] > 0
 
 
+@pytest.mark.slow
 def test_remove_and_stow_pinches_the_freed_nut_into_the_tray():
-    session = _run(ROOT / "tasks" / "remove_and_stow.task", 0)
+    session = run_task(ROOT / "tasks" / "remove_and_stow.task", 0)
     r = session.report
     assert r.status == "success"
     assert [b["behaviour"] for b in r.behaviours][-3:] == ["place", "pinch_grasp", "place"]
@@ -149,7 +147,7 @@ def test_remove_and_stow_pinches_the_freed_nut_into_the_tray():
     assert checks["place(nut, tray) arm left"]["ok"] and checks["place(nut, tray) arm left"]["surface"] == "tray"
     sim = session.sim
     assert sim.touching(sim.scene.objects["nut"].geoms, sim.scene.objects["tray"].geoms)  # read from contacts
-    pinch = implementation("pinch_grasp").success(sim, "left", ("nut",))  # let go: the pinch's own test now fails
+    pinch = implementation("pinch_grasp").success(sim, Call(("nut",), "left"), None, None)  # let go: the pinch's own test now fails
     assert not pinch.ok and pinch.rejection.reason is Reason.NOT_GRASPED
 
 

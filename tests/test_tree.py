@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import py_trees
+from conftest import ROOT
 
 from arms_bt.dsl.checker import check_source
 from arms_bt.dsl.expand import expand_task
 from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq, TaskRoot, compile_task, node_path
 
-ROOT = Path(__file__).resolve().parents[1]
 ATOMIC = ["ESTIMATE WORLD STATE", "GENERATE MANIPULATION SET", "PLAN ARM TO POSE", "MOVE ARM USING PLAN", "MOVE FOR BEHAVIOR"]
 
 

@@ -61,6 +61,7 @@ def _split(q):
     return {"left": q[:7], "right": q[7:]}
 
 
+@pytest.mark.slow
 def test_two_arm_paths_never_collide_by_mujocos_own_check(handover, planner):
     """200 seeded queries, half with the block in the left hand; every path re-checked every 0.004 rad by MuJoCo."""
     qpos = _qpos(handover)

@@ -62,6 +62,7 @@ def test_what_cannot_be_done_yet_fails_its_node_and_falls_back(tmp_path, stateme
     assert any(reason in fail.message and fail.reason is Reason.UNSUPPORTED for fail in plan.failures)
 
 
+@pytest.mark.slow
 def test_a_linked_group_blames_the_member_that_really_failed(tmp_path):
     f = tmp_path / "three.task"
     f.write_text('scene "tabletop"\ntask t {\n    linked {\n        beh power_grasp(block)\n        beh place(block, tray)\n'

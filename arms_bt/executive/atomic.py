@@ -21,6 +21,7 @@ import numpy as np
 from arms_bt.executive.plan import ManipulationSetResult, Tried
 from arms_bt.executive.worlds import World
 from arms_bt.manipulation.behaviour import Behaviour, IdleMove, Member, Outcome
+from arms_bt.manipulation.call import Call
 from arms_bt.manipulation.phases import CONTROL_DT, MAX_JUMP, ArmMotion, Watch, jump
 from arms_bt.planning.budget import Budget
 from arms_bt.planning.collision import PLANNING_MARGIN
@@ -36,20 +37,21 @@ IK_RESTARTS = 4
 
 
 def generate_manipulation_set(
-    ctx: PlanningContext, world: WorldState, behaviour: Behaviour, objects: tuple[str, ...], arm: str,
-    budget: Budget, max_candidates: int | None = None,
+    ctx: PlanningContext, world: WorldState, behaviour: Behaviour, call: Call, budget: Budget, max_candidates: int | None = None,
 ) -> ManipulationSetResult:
-    """M for (behaviour, primary[, secondary], arm) in ``world``: candidates with IK at every pose, collision-free, ranked."""
+    """M for the behaviour's call (its objects, arm, options) in ``world``: candidates with IK at every pose,
+    collision-free, ranked."""
     counts: Counter[Rejection] = Counter()
-    candidates = behaviour.candidates(ctx.scene, world, objects)[:max_candidates]
-    not_possible = behaviour.precondition(world, arm, objects)
+    arm = call.arm
+    candidates = behaviour.candidates(ctx.scene, world, call)[:max_candidates]
+    not_possible = behaviour.precondition(world, call)
     if not_possible is not None:
         counts[not_possible] += len(candidates)
         return ManipulationSetResult((), counts)
     ik, qpos, q_now = ctx.ik[arm], ctx.qpos(world), world.arms[arm]
     grasp = world.grasp_of(arm)
     held = (grasp.object, grasp.T_site_object) if grasp else None
-    touches = behaviour.touches(objects)
+    touches = behaviour.touches(call)
     free = ctx.checker(world, arm)
     touching = ctx.checker(world, arm, ignore=touches, margin=0.0)
     members: list[Member] = []
@@ -63,7 +65,7 @@ def generate_manipulation_set(
         if budget.exhausted or budget.guard_fired:
             break  # the rest are not tried
         checks_before = free.checks + touching.checks
-        poses = behaviour.poses(ctx.scene, world, arm, objects, c)
+        poses = behaviour.poses(ctx.scene, world, call, c)
         # the contact first, from the arm and then from restarts; the pre-pose (a few cm back) from there
         contact = ik.solve(poses.contact, q_now, qpos, restarts=IK_RESTARTS, rng=ctx.rng)
         budget.spend(ik_iterations=contact.work, ik_solves=1)
@@ -94,7 +96,7 @@ def generate_manipulation_set(
             reject(c.id, poses.pre, Rejection(Reason.IN_COLLISION, in_collision))
             continue
         cost = float(np.linalg.norm(pre.q - q_now))
-        member = behaviour.resolve(ctx, world, Member(c.id, c.rank, arm, poses, qs[0], qs[1], qs[-1], cost, tuple(qs[2:-1])), objects, budget)
+        member = behaviour.resolve(ctx, world, call, Member(c, arm, poses, qs[0], qs[1], qs[-1], cost, tuple(qs[2:-1])), budget)
         if isinstance(member, Rejection):  # what the behaviour needs beyond this arm (a second arm) failed
             reject(c.id, poses.pre, member)
             continue
@@ -179,13 +181,17 @@ def move_arm_using_plan(
     return Outcome(True, f"followed {len(path.q)} samples, {path.duration:.2f} s")
 
 
-def move_for_behavior(world: World, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Generator[None, None, Outcome]:
-    """MOVE FOR BEHAVIOR: the behaviour's expected motion from the pre-pose, then its end-conditions."""
-    for phase in behaviour.motion(member, objects):
+def move_for_behavior(world: World, behaviour: Behaviour, call: Call, member: Member,
+                      predicted: WorldState | None = None) -> Generator[None, None, Outcome]:
+    """MOVE FOR BEHAVIOR: the behaviour's expected motion from the pre-pose, then its end-conditions.
+
+    ``predicted``: W_model after the node as verification predicted it (what physics' end-conditions are read
+    against); on W_model itself, where the effect is computed, None."""
+    for phase in behaviour.motion(call, member):
         stopped = yield from world.perform(phase)
         if stopped is not None:
             return stopped
-    return world.conclude(behaviour, member, objects)
+    return world.conclude(behaviour, call, member, predicted)
 
 
 def run_to_end(motion: Generator[None, None, Outcome]) -> Outcome:

@@ -141,7 +141,7 @@ class Executor:
         elapsed = time.perf_counter() - t0
         record = {"node": beh.node_id, "why": why, "time": round(self.world.sim.time, 4), "seconds": round(elapsed, 4),
                   "drift_mm": round(1000 * d.position, 2) if d is not None else None,
-                  "before": step.member.candidate if step else None}
+                  "before": step.member.id if step else None}
         self.replans.append(record)
         if solution is None:
             self.failure, self.replan_failed = verifier.blame(0), True
@@ -151,7 +151,7 @@ class Executor:
         _, steps, routes = solution
         self.steps.update({s.node: s for s in steps})
         self.plan.routes.update(dict(routes))
-        record["outcome"], record["after"] = "planned", self.steps[beh.node_id].member.candidate
+        record["outcome"], record["after"] = "planned", self.steps[beh.node_id].member.id
         return Outcome(True, f"re-planned: {why}")  # its wall time is in the report's replans, not in the event log
 
     def _clear(self, node: str, arm: str) -> Generator[None, None, None]:

@@ -80,7 +80,7 @@ class GenerateManipulationSet(AtomicTask):
 
     def update(self) -> Status:
         step = self._ex().step(self.beh)
-        self.feedback_message = f"chose {step.member.candidate} for the {step.arm} arm"
+        self.feedback_message = f"chose {step.member.id} for the {step.arm} arm"
         return Status.SUCCESS
 
 
@@ -156,7 +156,7 @@ class MoveArmUsingPlan(_Motion):
 class MoveForBehavior(_Motion):
     def start(self, ex: Executor) -> Generator[None, None, Outcome]:
         step = ex.step(self.beh)
-        return atomic.move_for_behavior(ex.world, implementation(step.behaviour), step.member, step.objects)
+        return atomic.move_for_behavior(ex.world, implementation(step.behaviour), step.call, step.member, step.after)
 
     def finished(self, ex: Executor, outcome: Outcome) -> None:
         ex.conclude(self.beh, outcome)

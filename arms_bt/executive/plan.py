@@ -13,6 +13,7 @@ if TYPE_CHECKING:  # annotations only: compiling and rendering a tree must not l
     from numpy.typing import NDArray
 
     from arms_bt.manipulation.behaviour import Member
+    from arms_bt.manipulation.call import Call
     from arms_bt.planning.timing import Trajectory
     from arms_bt.world.state import WorldState
 
@@ -53,7 +54,7 @@ class BehStep:
 
     node: str  # the node's path in the tree, e.g. "pick_place/linked/power_grasp(block)"
     behaviour: str
-    objects: tuple[str, ...]
+    call: Call  # the behaviour's objects, arm and own options at this node
     member: Member
     waypoints: NDArray[np.float64]  # PLAN ARM TO POSE: OMPL's simplified path, shape (N, 7)
     path: Trajectory  # the same path timed by toppra
@@ -65,6 +66,10 @@ class BehStep:
     @property
     def arm(self) -> str:
         return self.member.arm
+
+    @property
+    def objects(self) -> tuple[str, ...]:
+        return self.call.objects
 
 
 @dataclass(frozen=True)

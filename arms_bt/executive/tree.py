@@ -21,6 +21,8 @@ from arms_bt.dsl import ast as a
 from arms_bt.executive import leaves
 from arms_bt.executive.node import Identified, node_path
 from arms_bt.executive.plan import NodeOptions
+from arms_bt.manipulation.behaviours import get
+from arms_bt.manipulation.call import Call
 
 __all__ = ["BehRetry", "BehSeq", "ChooseNode", "LinkedSeq", "SeqNode", "TaskRoot", "compile_task", "node_path"]
 
@@ -68,6 +70,8 @@ class BehSeq(Identified, py_trees.composites.Sequence):
 
     def __init__(self, name: str, behaviour: str, objects: tuple[str, ...], arm: str | None, options: NodeOptions) -> None:
         self.behaviour, self.objects, self.arm, self.options = behaviour, objects, arm, options
+        own = {o.key for o in get(behaviour).options}
+        self.own_options = tuple((k, v) for k, v in options.extra if k in own)  # the behaviour's own, as its Call holds them
         super().__init__(name, memory=True, children=[
             leaves.EstimateWorldState("ESTIMATE WORLD STATE"),
             leaves.GenerateManipulationSet("GENERATE MANIPULATION SET"),
@@ -75,6 +79,11 @@ class BehSeq(Identified, py_trees.composites.Sequence):
             leaves.MoveArmUsingPlan("MOVE ARM USING PLAN"),
             leaves.MoveForBehavior("MOVE FOR BEHAVIOR"),
         ])
+
+
+    def call(self, arm: str) -> Call:
+        """The behaviour's Call at this node, performed by ``arm``."""
+        return Call(self.objects, arm, self.own_options)
 
 
 class BehRetry(Identified, py_trees.decorators.Retry):

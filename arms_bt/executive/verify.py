@@ -31,6 +31,7 @@ from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq
 from arms_bt.executive.worlds import ModelWorld
 from arms_bt.manipulation.behaviour import Behaviour
 from arms_bt.manipulation.behaviours import get, implementation
+from arms_bt.manipulation.call import Call
 from arms_bt.planning.budget import Budget
 from arms_bt.planning.context import PlanningContext
 from arms_bt.reasons import Reason, Rejection
@@ -131,28 +132,29 @@ class Verifier:
             behaviour = implementation(beh.behaviour)
             for arm in self.arms_for(beh, world):
                 t0 = time.perf_counter()
-                result = generate_manipulation_set(self.ctx, world, behaviour, beh.objects, arm, budget, opts.max_candidates)
-                result = self._idle_arm_away(world, behaviour, beh, arm, budget, result)
+                call = beh.call(arm)
+                result = generate_manipulation_set(self.ctx, world, behaviour, call, budget, opts.max_candidates)
+                result = self._idle_arm_away(world, behaviour, beh, call, budget, result)
                 counts.update(result.counts)
                 tried.extend(result.rejected)
                 for member in result.members:
                     planned = (plan_arm_to_pose(self.ctx, after_idle_move(self.ctx, world, member), member, budget)
-                               if behaviour.plans_approach(world, beh.objects) else stay(world, member))
+                               if behaviour.plans_approach(world, call) else stay(world, member))
                     if planned.rejection is not None or planned.trajectory is None or planned.waypoints is None:
                         why = planned.rejection or Rejection(Reason.NO_PATH)
                         counts[why] += 1
-                        tried.append(Tried(member.candidate, arm, member.poses.pre, why))
+                        tried.append(Tried(member.id, arm, member.poses.pre, why))
                         if why.reason in (Reason.BUDGET, Reason.WALL_GUARD):
                             break
                         continue
-                    tried.append(Tried(member.candidate, arm, member.poses.pre, Rejection(Reason.PLANNED)))
+                    tried.append(Tried(member.id, arm, member.poses.pre, Rejection(Reason.PLANNED)))
                     model = ModelWorld(self.ctx, world)
                     run_to_end(move_arm_using_plan(model, arm, planned.trajectory, idle=member.idle))
-                    run_to_end(move_for_behavior(model, behaviour, member, beh.objects))
+                    run_to_end(move_for_behavior(model, behaviour, call, member))
                     yielded += 1
                     self.work.update(Counter(budget.tally()) - accounted)
                     accounted = Counter(budget.tally())
-                    yield BehStep(beh.node_id, beh.behaviour, beh.objects, member, planned.waypoints,
+                    yield BehStep(beh.node_id, beh.behaviour, call, member, planned.waypoints,
                                   planned.trajectory, time.perf_counter() - t0, world, model.world, budget.spent)
                     counts[Rejection(Reason.LATER_MEMBER_FAILED)] += 1  # resumed: what followed from it failed
                     t0 = time.perf_counter()
@@ -164,14 +166,14 @@ class Verifier:
         self.work.update(Counter(budget.tally()) - accounted)
         self._fail(_node_failure(beh.node_id, counts, budget, yielded))
 
-    def _idle_arm_away(self, world: WorldState, behaviour: Behaviour, beh: BehSeq, arm: str, budget: Budget,
+    def _idle_arm_away(self, world: WorldState, behaviour: Behaviour, beh: BehSeq, call: Call, budget: Budget,
                        result: ManipulationSetResult) -> ManipulationSetResult:
         """The set again with the other arm at rest, where it alone blocked every candidate (executive/idle_arm.py)."""
-        idle = blocking_arm(self.ctx, world, arm, result)
+        idle = blocking_arm(self.ctx, world, call.arm, result)
         cleared = clear_idle_arm(self.ctx, world, idle, budget) if idle is not None else None
         if cleared is None:
             return result
-        retry = generate_manipulation_set(self.ctx, cleared[0], behaviour, beh.objects, arm, budget, beh.options.max_candidates)
+        retry = generate_manipulation_set(self.ctx, cleared[0], behaviour, call, budget, beh.options.max_candidates)
         return with_idle_move(retry, cleared[1]) if retry.members else result
 
     def _fail(self, failure: Failure) -> None:

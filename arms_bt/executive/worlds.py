@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome
+from arms_bt.manipulation.call import Call
 from arms_bt.manipulation.phases import Phase
 from arms_bt.manipulation.world import Actuator
 from arms_bt.physics.estimator import Estimator
@@ -60,8 +61,9 @@ class World(Protocol):
         """
         ...
 
-    def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
-        """The behaviour's end-conditions after its motion: predicted on W_model, read from physics on W_est."""
+    def conclude(self, behaviour: Behaviour, call: Call, member: Member, predicted: WorldState | None) -> Outcome:
+        """The behaviour's end-conditions after its motion: predicted on W_model, read from physics on W_est
+        (against ``predicted``, verification's W_model after the node)."""
         ...
 
 
@@ -82,8 +84,8 @@ class ModelWorld:
         yield from ()
         return None
 
-    def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
-        self.world = behaviour.effect(self.ctx.scene, self.world, member, objects)
+    def conclude(self, behaviour: Behaviour, call: Call, member: Member, predicted: WorldState | None) -> Outcome:
+        self.world = behaviour.effect(self.ctx.scene, self.world, call, member)
         return Outcome(True, "predicted")
 
     def set_arm(self, arm: str, q: NDArray[np.float64]) -> None:
@@ -166,8 +168,9 @@ class PhysicalWorld:
         if rejection is not None:
             raise MotionStopped(rejection, self.sim.time, moving=False)
 
-    def conclude(self, behaviour: Behaviour, member: Member, objects: tuple[str, ...]) -> Outcome:
-        return behaviour.success(self.sim, member.arm, objects)
+    def conclude(self, behaviour: Behaviour, call: Call, member: Member, predicted: WorldState | None) -> Outcome:
+        assert predicted is not None, "physics' end-conditions are read against verification's prediction"
+        return behaviour.success(self.sim, call, member, predicted)
 
     def track(self, arm: str, traj: Trajectory) -> Iterator[None]:
         """Send the trajectory's samples to the arm's position actuators, then let it settle."""

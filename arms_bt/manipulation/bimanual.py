@@ -46,6 +46,7 @@ from arms_bt.world.pose import Mat4, inv
 
 if TYPE_CHECKING:
     from arms_bt.manipulation.world import PhysicalWorld, PredictedWorld
+    from arms_bt.physics.sim import Simulation
 
 __all__ = ["BothHands", "TwoArmMove", "TwoHandMember", "arm_paths", "chain_leg", "chain_now", "other_arm", "partner",
            "site_fk", "slave_ik", "straight_chain"]
@@ -174,13 +175,13 @@ class TwoArmMove:
         except TimingError:
             pass
 
-    def _commanded(self, world: object) -> NDArray[np.float64]:
+    def _commanded(self, world: PhysicalWorld) -> NDArray[np.float64]:
         """Both arms' position commands now (the servos hold the arms there, less their sag under the load)."""
         sim = world.sim
         arms = sim.scene.arms
         return np.concatenate([sim.data.ctrl[arms[self.arm].ctrl_adr], sim.data.ctrl[arms[self.other].ctrl_adr]])
 
-    def _refuse_unsafe(self, sim: object, traj: Trajectory, q_cmd: NDArray[np.float64], every: int) -> None:
+    def _refuse_unsafe(self, sim: Simulation, traj: Trajectory, q_cmd: NDArray[np.float64], every: int) -> None:
         """Each arm's part of the trajectory through the safety check before anything moves (its start against
         where that arm is commanded now): MotionStopped, nothing moved, if refused."""
         from arms_bt.physics.monitor import MotionStopped

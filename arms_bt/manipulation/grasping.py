@@ -11,23 +11,16 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from arms_bt.lazy import lazy_module
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, lift
+from arms_bt.manipulation.parts import model, pose, sets, state
 from arms_bt.reasons import Reason
 
 if TYPE_CHECKING:
-    from arms_bt.manipulation import sets
+    from arms_bt.manipulation.call import Call
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.physics.sim import Simulation
-    from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
-    from arms_bt.world import pose, state
     from arms_bt.world.state import WorldState
-else:
-    sets = lazy_module("arms_bt.manipulation.sets")
-    model = lazy_module("arms_bt.scene.model")
-    pose = lazy_module("arms_bt.world.pose")
-    state = lazy_module("arms_bt.world.state")
 
 __all__ = ["GraspBehaviour"]
 
@@ -35,26 +28,25 @@ __all__ = ["GraspBehaviour"]
 class GraspBehaviour(Behaviour):
     """A one-hand grasp from an offline set of T_object_site candidates, then a lift."""
 
-    def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
-        return sets.load_set(objects[0], self.name).candidates
+    def candidates(self, scene: SceneModel, world: WorldState, call: Call) -> tuple[Candidate, ...]:
+        return sets.load_set(call.primary, self.name, frame="T_object_site").candidates
 
-    def grip_at_contact(self, member: Member, objects: tuple[str, ...]) -> float:
+    def grip_at_contact(self, call: Call, member: Member) -> float:
         """The candidate's own grip travel where its set gives one (a gentle pinch), else fully closed."""
-        c = next(c for c in sets.load_set(objects[0], self.name).candidates if c.id == member.candidate)
-        return model.GRIP_CLOSED if c.grip is None else c.grip
+        return model.GRIP_CLOSED if member.candidate.grip is None else member.candidate.grip
 
-    def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
-        contact = world.objects[objects[0]] @ c.T
+    def poses(self, scene: SceneModel, world: WorldState, call: Call, c: Candidate) -> Poses:
+        contact = world.objects[call.primary] @ c.T
         return Poses(contact @ pose.translation(0.0, 0.0, -c.approach), contact, lift(contact, c.lift))
 
-    def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
-        obj = objects[0]
+    def effect(self, scene: SceneModel, world: WorldState, call: Call, member: Member) -> WorldState:
+        obj = call.primary
         T_site_object = pose.inv(member.poses.contact) @ world.objects[obj]
         w = world.with_grasp(state.Grasp(member.arm, obj, T_site_object))
         return w.with_object(obj, member.poses.after @ T_site_object)
 
-    def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
-        obj = objects[0]
+    def success(self, sim: Simulation, call: Call, member: Member, predicted: WorldState) -> Outcome:
+        obj, arm = call.primary, call.arm
         if sim.holds(arm, obj):
             return Outcome(True, f"{arm} hand holds {obj}")
         return Outcome.failed(Reason.NOT_GRASPED, f"{arm} hand does not hold {obj} after {self.name}", obj)

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from arms_bt import caches
 from arms_bt.manipulation.world import Actuator
 from arms_bt.physics.safety import START_BOUND
 from arms_bt.physics.watch import Watch
@@ -40,6 +41,7 @@ STRAIGHT_STEPS = 9  # states checked along a straight joint leg of a behaviour's
 
 _TIMINGS: dict[bytes, Trajectory] = {}  # a behaviour motion's waypoints -> its toppra timing (a pure function of them)
 _TIMINGS_KEPT = 128  # the oldest is dropped beyond this many
+caches.register(_TIMINGS.clear)
 
 
 def behaviour_timing(waypoints: NDArray[np.float64]) -> Trajectory:

@@ -18,19 +18,23 @@ from pathlib import Path
 
 import numpy as np
 
+from arms_bt import caches
 from arms_bt.errors import InputError, Unsupported
 from arms_bt.resources import manipulation_dir
 from arms_bt.world.pose import Mat4
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Candidate:
+    """One entry of a manipulation set: a transform ``T`` (which one, ``frame`` says) and the distances around it."""
+
     id: str
     rank: int  # offline preference, 0 best
-    T: Mat4  # T_object_site (grasps) or T_surface_object (places)
+    T: Mat4  # the transform ``frame`` names: T_object_site (grasps), T_surface_object (places), ...
     approach: float  # [m] pre-pose distance along the site's -z (grasp) or world +z (place)
     lift: float  # [m] world +z motion after closing (grasp) or retreat after opening (place)
     grip: float | None = None  # [m] finger travel to close to, where the set says (a gentle pinch); else fully closed
+    frame: str = ""  # what T is, as its behaviour reads it: "T_object_site", "T_surface_object", "T_nut_socketsite", ...
 
 
 @dataclass(frozen=True)
@@ -41,10 +45,10 @@ class ManipulationSet:
     candidates: tuple[Candidate, ...]
 
 
-def _candidate(raw: dict) -> Candidate:
+def _candidate(raw: dict, frame: str) -> Candidate:
     grip = raw.get("grip")
     return Candidate(str(raw["id"]), int(raw["rank"]), np.array(raw["T"], dtype=float), float(raw["approach"]), float(raw["lift"]),
-                     None if grip is None else float(grip))
+                     None if grip is None else float(grip), frame)
 
 
 @lru_cache(maxsize=64)
@@ -55,8 +59,13 @@ def _read(path: Path) -> dict:
         raise InputError(f"{path}: cannot read manipulation set: {exc}") from None
 
 
-def load_set(obj: str, behaviour: str, surface: str | None = None, root: Path | None = None) -> ManipulationSet:
-    """The offline set for (object, behaviour[, secondary]); raises Unsupported if none was generated."""
+caches.register(_read.cache_clear)
+
+
+def load_set(obj: str, behaviour: str, surface: str | None = None, root: Path | None = None, *, frame: str = "") -> ManipulationSet:
+    """The offline set for (object, behaviour[, secondary]); raises Unsupported if none was generated.
+
+    ``frame`` names the transform the behaviour reads each candidate's ``T`` as (``Candidate.frame``)."""
     path = (root or manipulation_dir()) / obj / f"{behaviour}.json"
     if not path.is_file():
         raise Unsupported(f"no manipulation set for {behaviour}({obj}): {path} is missing (see tools/gen_manipulation_sets.py)")
@@ -72,4 +81,4 @@ def load_set(obj: str, behaviour: str, surface: str | None = None, root: Path | 
                 f"no manipulation set for {behaviour}({obj}, {surface}): {path} knows the surfaces {', '.join(sorted(surfaces))}"
             )
         raw = surfaces[surface]
-    return ManipulationSet(obj, behaviour, surface, tuple(_candidate(c) for c in raw))
+    return ManipulationSet(obj, behaviour, surface, tuple(_candidate(c, frame) for c in raw))

@@ -78,7 +78,7 @@ def resolve_carry(ctx: PlanningContext, world: WorldState, member: Member, objec
     q_slave_contact = down[-1, 7:]
     # the retreat: each hand back along its own -z, the object left where it lies
     ik, fk = ctx.ik[slave], bimanual.site_fk(scene, slave)
-    T_slave_after = fk(q_slave_contact) @ translation(0.0, 0.0, -_lift(member, obj, surface))
+    T_slave_after = fk(q_slave_contact) @ translation(0.0, 0.0, -member.candidate.lift)
     w_placed = placed_world(ctx, world, member, objects, down[-1])
     qpos = ctx.qpos(w_placed)
     after = ik.solve(T_slave_after, q_slave_contact, qpos)
@@ -97,11 +97,6 @@ def resolve_carry(ctx: PlanningContext, world: WorldState, member: Member, objec
     base = {f.name: getattr(member, f.name) for f in fields(Member)}
     return bimanual.TwoHandMember(**base, slave=slave, q_slave=(q_start[7:], q_slave_contact, after.q),
                                   T_slave_site_object=grasp_s.T_site_object, legs=(rows, down, np.array([a, b])))
-
-
-def _lift(member: Member, obj: str, surface: str) -> float:
-    from arms_bt.manipulation import sets
-    return next(c.lift for c in sets.load_set(obj, "place", surface).candidates if c.id == member.candidate)
 
 
 def placed_world(ctx: PlanningContext, world: WorldState, member: Member, objects: tuple[str, ...],

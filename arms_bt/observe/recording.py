@@ -339,15 +339,15 @@ class Recorder:
         motion where it moves both arms (``plan/<node>/motion/<arm>``), and the candidates tried."""
         self.rec.set_time(TIMELINE, duration=time)
         for node, step in plan.steps.items():
-            strip = rr.LineStrips3D([site_positions(step)], radii=[0.004], colors=[(40, 200, 80)], labels=[f"{step.arm}: {step.member.candidate}"])
+            strip = rr.LineStrips3D([site_positions(step)], radii=[0.004], colors=[(40, 200, 80)], labels=[f"{step.arm}: {step.member.id}"])
             self.rec.log(f"{_plan_path(node)}/path", strip)
             for arm, points in (motion_positions(step) if motion_positions is not None else {}).items():
                 if len(points) > 1:
                     self.rec.log(f"{_plan_path(node)}/motion/{arm}", rr.LineStrips3D(
-                        [points], radii=[0.004], colors=[(40, 120, 220)], labels=[f"{arm}: {step.member.candidate}"]))
+                        [points], radii=[0.004], colors=[(40, 120, 220)], labels=[f"{arm}: {step.member.id}"]))
         for node, tried in plan.tried.items():
             chosen = plan.steps.get(node)
-            outcomes = ["chosen" if chosen and (t.candidate, t.arm) == (chosen.member.candidate, chosen.arm) else t.outcome.reason
+            outcomes = ["chosen" if chosen and (t.candidate, t.arm) == (chosen.member.id, chosen.arm) else t.outcome.reason
                         for t in tried]
             if not tried:
                 continue

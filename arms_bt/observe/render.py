@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 from arms_bt.errors import ArmsBtError, InputError
 from arms_bt.observe.outputs import write_atomic
+from arms_bt.outcomes import RunStatus
 
 if TYPE_CHECKING:
     import py_trees
@@ -407,7 +408,7 @@ def _outcomes(root: py_trees.behaviour.Behaviour,
         wanted.append(failure["node"])
         out[failure["node"]] = "failure"
         reasons[failure["node"]] = _reason(failure)
-    if report.get("status") == "success":
+    if report.get("status") == RunStatus.SUCCESS:
         out.setdefault(node_path(root), "success")
     unmatched = sorted({n for n in wanted if n not in by_id})
     return ({k: v for k, v in out.items() if k in by_id}, {k: v for k, v in reasons.items() if k in by_id and v}, unmatched)

@@ -45,7 +45,7 @@ class Report:
         self.behaviours = [
             {
                 "node": s.node, "behaviour": s.behaviour, "objects": list(s.objects), "arm": s.arm,
-                "candidate": s.member.candidate, "planning_time": round(s.planning_time, 4), "work": s.work,
+                "candidate": s.member.id, "planning_time": round(s.planning_time, 4), "work": s.work,
                 "path_waypoints": len(s.waypoints), "path_duration": round(s.path.duration, 3),
                 "predicted": predicted_facts(s.after),
                 # every candidate this node looked at during the search, in order, and what became of it: a

@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from arms_bt import caches
 from arms_bt.resources import models_dir
 
 BOUNDS_FILE = "collision_bounds.json"
@@ -80,6 +81,9 @@ def load_bounds() -> tuple[dict[str, NDArray[np.float64]], frozenset[frozenset[s
     spheres = {name: np.array(rows, dtype=float) for name, rows in data["spheres"].items()}
     never = frozenset(frozenset(p) for p in data["never_in_collision"])
     return spheres, never
+
+
+caches.register(load_bounds.cache_clear)
 
 
 def sphere_sizes_match(spheres: NDArray[np.float64], geom_type: int, size: NDArray[np.float64]) -> bool:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import py_trees
+from conftest import ROOT
 from hypothesis import strategies as st
 from hypothesis.extra.lark import from_lark
 
@@ -37,7 +38,6 @@ from arms_bt.dsl.parser import get_parser
 from arms_bt.executive.tree import compile_task
 from arms_bt.observe.render import to_dot
 
-ROOT = Path(__file__).resolve().parents[2]
 TASKS = sorted((ROOT / "tasks").glob("*.task"))
 DATA = Path(__file__).resolve().parent / "data"
 TASK_PATH = DATA / "example.task"

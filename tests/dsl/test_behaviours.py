@@ -39,6 +39,8 @@ def test_get_unknown_lists_the_known() -> None:
         get("powr_grasp")
 
 
+SAMPLE = {"arm": "right", "length": "10cm", "duration": "1s", "int": "1", "float": "1.0", "bool": "true"}  # a value per kind
+
 PLAYERS = {  # an object of each role, per test scene
     "tabletop": {"movable": "block", "surface": "tray"},
     "impact_nut": {"movable": "impact", "tool": "impact", "nut": "nut", "surface": "table"},
@@ -51,8 +53,8 @@ def test_every_behaviour_checks_with_its_object_count(name: str) -> None:
     scene = next(s for s, players in PLAYERS.items() if all(r in players for r in spec.roles))
     head = f'scene "{scene}"\n'
     objects = ", ".join(PLAYERS[scene][r] for r in spec.roles)
-    extra = " with " + ", ".join(f"{o.key}=right" for o in spec.options if o.required) if any(
-        o.required for o in spec.options) else ""
+    required = [o for o in spec.options if o.required]
+    extra = " with " + ", ".join(f"{o.key}={SAMPLE[o.kind]}" for o in required) if required else ""
     assert codes(head + f"task t {{ beh {name}({objects}) arm left{extra} }}\n") == []
     too_many = objects + ", table" * (spec.max_objects + 1 - spec.min_objects)
     assert [c for c, _, _ in codes(head + f"task t {{ beh {name}({too_many}) arm left{extra} }}\n")] == ["E014"]

@@ -8,6 +8,7 @@ import pytest
 from dsl_support import HEAD, TASK_PATH, check, codes
 
 from arms_bt.dsl import CODES, format_diagnostic, to_json
+from arms_bt.manipulation.behaviours import REGISTRY
 
 T = HEAD + "task pick {\n"
 
@@ -119,8 +120,7 @@ def test_pick_and_place_errors_are_printed_with_line_and_caret() -> None:
     result = check(source)
     printed = [format_diagnostic(d, source) for d in result.diagnostics]
     assert printed[0] == (
-        f"{TASK_PATH}:3:9: error[E013]: unknown behaviour `powr_grasp`; the behaviours are bimanual_grasp, handover, pinch_grasp, "
-        "place, power_grasp, remove_nut, tool_use_grasp\n"
+        f"{TASK_PATH}:3:9: error[E013]: unknown behaviour `powr_grasp`; the behaviours are {', '.join(sorted(REGISTRY))}\n"
         "    beh powr_grasp(block) arm right\n"
         "        ^^^^^^^^^^\n"
         "hint: did you mean `power_grasp`?"

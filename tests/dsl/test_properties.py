@@ -76,6 +76,7 @@ def _formatting_is_stable(source: str | bytes, path=TASK_PATH) -> bool:  # type:
 
 @_settings(EXAMPLES)
 @given(PROGRAMS)
+@pytest.mark.slow
 def test_generated_programs(source: str) -> None:
     """The grammar's own strings: no syntax error, names' spans slice the source, stable formatting; checked as
     generated they give located diagnostics (or compile); with names of the right role they compile, render, tick."""

@@ -20,7 +20,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parents[2]
+from conftest import ROOT
+
 TASK = ROOT / "tasks" / "pick_place.task"
 PHASES = ("start-up", "verification", "execution")
 STATUS_OF_EXIT = {0: "success", 1: "failure", 2: "error", 3: "error", 130: "interrupted", 143: "interrupted"}

@@ -11,6 +11,7 @@ import signal
 import time
 from concurrent.futures import ThreadPoolExecutor
 
+import pytest
 from faults_support import PHASES, STATUS_OF_EXIT, TASK, Instant, instants, launch, read_report, rrd_last_time, rrd_verify, signal_run, wait_for_phase
 
 N_INSTANTS = max(8, int(os.environ.get("ARMS_BT_FAULTS", "8")))
@@ -37,6 +38,7 @@ def _check(instant: Instant, tmp) -> str | None:
     return None
 
 
+@pytest.mark.slow
 def test_seeded_signal_instants_exit_128_plus_signal_with_an_agreeing_report_and_a_verified_recording(tmp_path):
     cases = instants(N_INSTANTS)
     assert {c.phase for c in cases} == set(PHASES) and {c.signum for c in cases} == {signal.SIGINT, signal.SIGTERM}

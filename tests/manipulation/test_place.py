@@ -7,6 +7,7 @@ import pytest
 
 from arms_bt.manipulation.behaviours import implementation
 from arms_bt.manipulation.behaviours.place import on_surface
+from arms_bt.manipulation.call import Call
 from arms_bt.physics.sim import Simulation
 from arms_bt.reasons import Reason
 
@@ -26,7 +27,7 @@ def _put(sim: Simulation, position, velocity=(0.0, 0.0, 0.0)) -> None:
 
 def test_a_block_resting_on_the_table_passes(sim):
     assert on_surface(sim, "block", "table").ok
-    assert implementation("place").success(sim, "right", ("block", "table")).ok
+    assert implementation("place").success(sim, Call(("block", "table"), "right"), None, None).ok  # reads only physics
 
 
 def test_not_on_the_surface(sim):

@@ -6,21 +6,27 @@ gives the executable :class:`~arms_bt.manipulation.behaviour.Behaviour` of a
 name, or raises :class:`~arms_bt.errors.Unsupported` for a behaviour the
 language knows but arms-bt cannot carry out yet. Adding a behaviour is
 adding a module here (and its manipulation-set data): a module defines
-``SPEC`` and, when it can be executed, ``BEHAVIOUR`` (its class).
+``SPEC``, when it can be executed ``BEHAVIOUR`` (its class), and where it makes
+its own sets offline ``generate(source, obj)`` (:func:`generators`).
+
+Shared per process: one ``Behaviour`` instance per name (:func:`implementation`),
+so instances hold no state of a run.
 """
 
 from __future__ import annotations
 
 import pkgutil
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from importlib import import_module
 from types import MappingProxyType, ModuleType
+from typing import Any
 
+from arms_bt import caches
 from arms_bt.errors import Unsupported
 from arms_bt.manipulation.behaviour import Behaviour
 from arms_bt.manipulation.spec import NODE_OPTIONS, ROLES, BehaviourSpec, OptionSpec
 
-__all__ = ["NODE_OPTIONS", "REGISTRY", "ROLES", "BehaviourSpec", "OptionSpec", "executable", "get", "implementation"]
+__all__ = ["NODE_OPTIONS", "REGISTRY", "ROLES", "BehaviourSpec", "OptionSpec", "executable", "generators", "get", "implementation"]
 
 _MODULES: Mapping[str, ModuleType] = MappingProxyType({
     info.name: import_module(f"{__name__}.{info.name}") for info in sorted(pkgutil.iter_modules(__path__), key=lambda i: i.name)
@@ -30,6 +36,7 @@ REGISTRY: Mapping[str, BehaviourSpec] = MappingProxyType({m.SPEC.name: m.SPEC fo
 """Every behaviour of the library, by name."""
 
 _INSTANCES: dict[str, Behaviour] = {}
+caches.register(_INSTANCES.clear)  # instances hold no state of a run: dropping them is for symmetry only
 
 
 def get(name: str) -> BehaviourSpec:
@@ -54,6 +61,12 @@ def implementation(name: str) -> Behaviour:
                               f"(executable: {', '.join(executable())})")
         _INSTANCES[name] = cls()
     return _INSTANCES[name]
+
+
+def generators() -> dict[str, Callable[[Any, str], dict[str, Any] | None]]:
+    """Each behaviour's ``generate(source, obj)``, by name, for the modules that make their own sets offline
+    (tools/gen_manipulation_sets.py calls them; arms_bt/manipulation/set_geometry.py says what ``source`` is)."""
+    return {n: m.generate for n, m in _module_by_name().items() if callable(getattr(m, "generate", None))}
 
 
 def _module_by_name() -> dict[str, ModuleType]:

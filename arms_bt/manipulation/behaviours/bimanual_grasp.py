@@ -32,10 +32,11 @@ from __future__ import annotations
 
 from dataclasses import fields
 from functools import lru_cache
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from arms_bt.lazy import lazy_module
-from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, lift
+from arms_bt import caches
+from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, held_by_none, lift
+from arms_bt.manipulation.parts import bimanual, model, phases, pose, sets, state
 from arms_bt.manipulation.spec import BehaviourSpec
 from arms_bt.reasons import Reason, Rejection
 
@@ -43,26 +44,20 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-    from arms_bt.manipulation import bimanual, phases, sets
+    from arms_bt.manipulation.call import Call
+    from arms_bt.manipulation.set_geometry import SetSource
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.physics.sim import Simulation
     from arms_bt.planning.budget import Budget
     from arms_bt.planning.context import PlanningContext
-    from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
-    from arms_bt.world import pose, state
     from arms_bt.world.pose import Mat4
     from arms_bt.world.state import WorldState
-else:
-    bimanual = lazy_module("arms_bt.manipulation.bimanual")
-    phases = lazy_module("arms_bt.manipulation.phases")
-    sets = lazy_module("arms_bt.manipulation.sets")
-    model = lazy_module("arms_bt.scene.model")
-    pose = lazy_module("arms_bt.world.pose")
-    state = lazy_module("arms_bt.world.state")
 
 SPEC = BehaviourSpec("bimanual_grasp", 1, 1, None, roles=("movable",), hands=2,
-                     doc="both hands grasp one object (master and slave) and lift it; a following place puts it down with both")
+                     doc="both hands grasp the object and lift it (master and slave, a closed chain); it takes both arms "
+                         "(`arm` may name the master); a `place` after it sees both hands in Gr and puts the object down "
+                         "with both, without an `arm`")
 
 IK_RESTARTS = 4
 
@@ -87,29 +82,28 @@ def _others(obj: str) -> dict[str, list[list[float]]]:
     return {c["id"]: c["other"] for c in data["candidates"]}
 
 
+caches.register(_others.cache_clear)
+
+
 class BimanualGrasp(Behaviour):
     spec = SPEC
     rank_by_motion = False  # the offline rank: hands far enough apart to hold the bar level first
 
-    def precondition(self, world: WorldState, arm: str, objects: tuple[str, ...]) -> Rejection | None:
-        holder = world.holder_of(objects[0])
-        if holder is not None:
-            return Rejection(Reason.STILL_HELD, f"{objects[0]} is in the {holder} hand already")
-        return None
+    def precondition(self, world: WorldState, call: Call) -> Rejection | None:
+        return held_by_none(world, call.primary)
 
-    def plans_approach(self, world: WorldState, objects: tuple[str, ...]) -> bool:
+    def plans_approach(self, world: WorldState, call: Call) -> bool:
         return False  # both arms go to their pre-poses along one two-arm path (the motion's first leg)
 
-    def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
-        return sets.load_set(objects[0], self.name).candidates
+    def candidates(self, scene: SceneModel, world: WorldState, call: Call) -> tuple[Candidate, ...]:
+        return sets.load_set(call.primary, self.name, frame="T_object_site").candidates
 
-    def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
-        mine, _ = _pair(scene, world, objects[0], arm, c)
-        contact = world.objects[objects[0]] @ mine
+    def poses(self, scene: SceneModel, world: WorldState, call: Call, c: Candidate) -> Poses:
+        mine, _ = _pair(scene, world, call.primary, call.arm, c)
+        contact = world.objects[call.primary] @ mine
         return Poses(contact @ pose.translation(0.0, 0.0, -c.approach), contact, lift(contact, c.lift))
 
-    def resolve(self, ctx: PlanningContext, world: WorldState, member: Member, objects: tuple[str, ...],
-                budget: Budget) -> Member | Rejection:
+    def resolve(self, ctx: PlanningContext, world: WorldState, call: Call, member: Member, budget: Budget) -> Member | Rejection:
         """The slave's poses, both arms' free path to the pre-poses, the joint approach and the closed-chain lift."""
         import numpy as np
 
@@ -118,9 +112,8 @@ class BimanualGrasp(Behaviour):
         from arms_bt.planning.dual_planner import TwoArmPlanner
         from arms_bt.planning.timing import TimingError, time_path
 
-        scene, obj, master = ctx.scene, objects[0], member.arm
+        scene, obj, master, c = ctx.scene, call.primary, member.arm, member.candidate
         slave = bimanual.other_arm(scene, master)
-        c = next(c for c in sets.load_set(obj, self.name).candidates if c.id == member.candidate)
         _, theirs = _pair(scene, world, obj, master, c)
         T_contact = world.objects[obj] @ theirs
         T_pre = T_contact @ pose.translation(0.0, 0.0, -c.approach)
@@ -178,9 +171,9 @@ class BimanualGrasp(Behaviour):
     def arm_paths(self, member: Member) -> dict[str, NDArray[np.float64]]:
         return bimanual.arm_paths(member)
 
-    def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
+    def motion(self, call: Call, member: Member) -> tuple[phases.Phase, ...]:
         assert isinstance(member, bimanual.TwoHandMember) and member.free is not None
-        master, slave, obj = member.arm, member.slave, objects[0]
+        master, slave, obj = member.arm, member.slave, call.primary
         approach, lifting = member.legs
         both = phases.Watch(keeps=(obj,), also=(slave,), touches=None)
         return (
@@ -191,9 +184,9 @@ class BimanualGrasp(Behaviour):
             bimanual.TwoArmMove(master, slave, lifting, both, rechain=True),
         )
 
-    def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
+    def effect(self, scene: SceneModel, world: WorldState, call: Call, member: Member) -> WorldState:
         assert isinstance(member, bimanual.TwoHandMember) and member.T_slave_site_object is not None
-        obj = objects[0]
+        obj = call.primary
         mine = state.Grasp(member.arm, obj, pose.inv(member.poses.contact) @ world.objects[obj])
         theirs = state.Grasp(member.slave, obj, member.T_slave_site_object)
         first, second = sorted((mine, theirs), key=lambda g: g.arm)  # Gr's order is the arms' (as W_est has it)
@@ -201,13 +194,47 @@ class BimanualGrasp(Behaviour):
         T_site = bimanual.site_fk(scene, member.arm)(world.arms[member.arm])
         return w.with_object(obj, T_site @ mine.T_site_object)
 
-    def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
-        obj = objects[0]
+    def success(self, sim: Simulation, call: Call, member: Member, predicted: WorldState) -> Outcome:
+        obj = call.primary
         sim.forward()
         missing = [a for a in sim.scene.arms if not sim.holds(a, obj)]
         if missing:
             return Outcome.failed(Reason.NOT_GRASPED, f"the {' and '.join(missing)} hand does not hold {obj} after {self.name}", obj)
         return Outcome(True, f"both hands hold {obj}")
+
+
+GRASP_DEPTH = 0.01  # [m] the set's grasp site above the bar's middle (1 cm below its top face)
+ALONGS = (0.17, 0.15, 0.19, 0.13)  # [m] from the middle, preferred first
+
+
+def generate(source: SetSource, obj: str) -> dict[str, Any] | None:
+    """Pairs of top grasps across a bar (a box too long for one hand, along its y): one hand at each end, ALONGS
+    metres from the middle, the fingers closing across its width; ``T`` is the grasp at the +y end
+    (T_object_site), ``other`` the one at the -y end; the master takes the end nearer its own base. Both hands
+    may be turned half a turn about the vertical (the fingers are symmetric; the wrist's range decides). None for
+    other shapes."""
+    import numpy as np
+
+    from arms_bt.manipulation import set_geometry as g
+
+    half = source.box(obj)
+    if half is None or g.hand_box(source, obj) is not None or half[1] < max(ALONGS):
+        return None
+
+    def top(along: float, flip: bool) -> list[list[float]]:
+        R = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # x_site = y_bar, y_site = x_bar, z_site = -z_bar
+        if flip:
+            R = R @ np.diag([-1.0, -1.0, 1.0])
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = R, [0.0, along, GRASP_DEPTH]
+        return [[round(float(v), 6) + 0.0 for v in row] for row in T]
+
+    candidates: list[dict[str, Any]] = []
+    for flip in (False, True):
+        for along in ALONGS:
+            candidates.append({"id": f"ends_{along:.2f}" + ("_turned" if flip else ""), "rank": len(candidates),
+                               "T": top(along, flip), "other": top(-along, flip), "approach": 0.08, "lift": 0.15})
+    return {**g.header(obj, SPEC.name, __name__), "candidates": candidates}
 
 
 BEHAVIOUR = BimanualGrasp

@@ -20,9 +20,8 @@ towards the giver's side, reached by PLAN ARM TO POSE):
    touch (both pads on it, MuJoCo's contacts); else it keeps it;
 5. the receiver retreats with the object.
 
-Gr moves from the giver to the receiver. The receiver is the scene's other
-arm (the language checks that ``to`` names an arm other than the giver; a
-scene with more than two arms would need the option passed down).
+Gr moves from the giver to the receiver. The receiver is the node's ``to``
+(the language checks that it names an arm of the scene other than the giver).
 """
 
 from __future__ import annotations
@@ -30,10 +29,11 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, fields
 from functools import lru_cache
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from arms_bt.lazy import lazy_module
+from arms_bt import caches
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, held_by
+from arms_bt.manipulation.parts import bimanual, model, phases, pose, sets, state, two_arm_phases
 from arms_bt.manipulation.spec import BehaviourSpec, OptionSpec
 from arms_bt.reasons import Reason, Rejection
 
@@ -41,30 +41,21 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-    from arms_bt.manipulation import bimanual, phases, sets, two_arm_phases
+    from arms_bt.manipulation.call import Call
+    from arms_bt.manipulation.set_geometry import SetSource
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.physics.sim import Simulation
     from arms_bt.planning.budget import Budget
     from arms_bt.planning.context import PlanningContext
     from arms_bt.planning.timing import Trajectory
-    from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
-    from arms_bt.world import pose, state
     from arms_bt.world.pose import Mat4
     from arms_bt.world.state import WorldState
-else:
-    phases = lazy_module("arms_bt.manipulation.phases")
-    sets = lazy_module("arms_bt.manipulation.sets")
-    two_arm_phases = lazy_module("arms_bt.manipulation.two_arm_phases")
-    bimanual = lazy_module("arms_bt.manipulation.bimanual")
-    model = lazy_module("arms_bt.scene.model")
-    pose = lazy_module("arms_bt.world.pose")
-    state = lazy_module("arms_bt.world.state")
 
 SPEC = BehaviourSpec(
     "handover", 1, 1, None, roles=("movable",),
     options=(OptionSpec("to", "arm", "the receiving arm", required=True),),
-    doc="pass the held object from one hand to the other; both arms move",
+    doc="pass the held object from the `arm` hand to the `to` hand; both arms move",
 )
 
 GIVER_PRE = 0.10  # [m] the giver's pre-pose: the hand-over pose drawn back towards the giver's side
@@ -97,6 +88,9 @@ def _receiver_grasps(obj: str) -> dict[str, NDArray[np.float64]]:
     return {c["id"]: np.array(c["receiver"], dtype=float) for c in data["candidates"]}
 
 
+caches.register(_receiver_grasps.cache_clear)
+
+
 def held_width(scene: SceneModel, obj: str, T_site_object: Mat4, fallback: float) -> float:
     """Finger travel [m] at which a hand holding ``obj`` at T_site_object touches it: the object's half extent along
     the closing direction (site y), from its box geoms at rest (W_model keeps a closed hand's travel at 0,
@@ -117,25 +111,32 @@ def held_width(scene: SceneModel, obj: str, T_site_object: Mat4, fallback: float
     return min(half, model.GRIP_OPEN)
 
 
+def receiver_of(call: Call) -> str:
+    """The receiving arm: the node's ``to`` (the language makes it required and an arm of the scene)."""
+    to = call.option("to")
+    assert isinstance(to, str), f"handover needs to=ARM, not {to!r}"
+    return to
+
+
 class Handover(Behaviour):
     spec = SPEC
     closes_hand = False  # the giver opens
 
-    def precondition(self, world: WorldState, arm: str, objects: tuple[str, ...]) -> Rejection | None:
-        return held_by(world, arm, objects[0])
+    def precondition(self, world: WorldState, call: Call) -> Rejection | None:
+        if receiver_of(call) == call.arm:  # a beh without `arm`: the holder gives, and it is the one named by to=
+            return Rejection(Reason.BAD_OPTION, f"to={call.arm} names the giving arm")
+        return held_by(world, call.arm, call.primary)
 
-    def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
-        obj = objects[0]
+    def candidates(self, scene: SceneModel, world: WorldState, call: Call) -> tuple[Candidate, ...]:
+        obj, giver = call.primary, call.arm
         import numpy as np
-        everything = sets.load_set(obj, self.name).candidates
-        holder = world.holder_of(obj)
-        grasp = world.grasp_of(holder) if holder else None
-        if grasp is None:
+        everything = sets.load_set(obj, self.name, frame="T_world_object").candidates
+        grasp = world.grasp_of(giver)
+        if grasp is None or grasp.object != obj or receiver_of(call) == giver:
             return everything  # the precondition rejects them all
         giver_site = pose.inv(grasp.T_site_object)  # T_object_site of the giving hand
         receiver = _receiver_grasps(obj)
-        assert holder is not None
-        toward = scene.arm_base(holder) - scene.arm_base(bimanual.other_arm(scene, holder))  # from the receiver to the giver
+        toward = scene.arm_base(giver) - scene.arm_base(receiver_of(call))  # from the receiver to the giver
         toward[2] = 0.0
         toward /= max(float(np.linalg.norm(toward)), 1e-9)
 
@@ -151,19 +152,19 @@ class Handover(Behaviour):
 
         return tuple(c for c in everything if natural(c))
 
-    def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
+    def poses(self, scene: SceneModel, world: WorldState, call: Call, c: Candidate) -> Poses:
+        arm = call.arm
         grasp = world.grasp_of(arm)
         import numpy as np
-        assert grasp is not None and grasp.object == objects[0]  # the precondition
+        assert grasp is not None and grasp.object == call.primary  # the precondition
         contact = c.T @ pose.inv(grasp.T_site_object)
-        away = scene.arm_base(arm) - scene.arm_base(bimanual.other_arm(scene, arm))
+        away = scene.arm_base(arm) - scene.arm_base(receiver_of(call))
         away[2] = 0.0
         away *= GIVER_PRE / max(float(np.linalg.norm(away)), 1e-9)
         pre = pose.translation(*away) @ contact
         return Poses(pre, contact, contact @ pose.translation(0.0, 0.0, -c.lift))
 
-    def resolve(self, ctx: PlanningContext, world: WorldState, member: Member, objects: tuple[str, ...],
-                budget: Budget) -> Member | Rejection:
+    def resolve(self, ctx: PlanningContext, world: WorldState, call: Call, member: Member, budget: Budget) -> Member | Rejection:
         """The receiver's poses and the path that brings both hands together, or why there are none."""
 
         from arms_bt.manipulation.phases import CONTROL_DT
@@ -172,11 +173,10 @@ class Handover(Behaviour):
         from arms_bt.planning.dual_planner import TwoArmPlanner
         from arms_bt.planning.timing import TimingError, time_path
 
-        scene, obj, giver = ctx.scene, objects[0], member.arm
-        receiver = bimanual.other_arm(scene, giver)
+        scene, obj, giver, c = ctx.scene, call.primary, member.arm, member.candidate
+        receiver = receiver_of(call)
         grasp = world.grasp_of(giver)
         assert grasp is not None
-        c = next(c for c in sets.load_set(obj, self.name).candidates if c.id == member.candidate)
         T_object_site = _receiver_grasps(obj)[c.id]
         T_contact = c.T @ T_object_site
         T_pre = T_contact @ pose.translation(0.0, 0.0, -c.approach)
@@ -258,7 +258,7 @@ class Handover(Behaviour):
         q = np.vstack([member.meet.q[::10], member.meet.q[-1:]])  # every tenth control sample, and the end
         return {member.arm: q[:, :7], member.receiver: q[:, 7:]}
 
-    def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
+    def motion(self, call: Call, member: Member) -> tuple[phases.Phase, ...]:
         assert isinstance(member, HandoverMember) and member.meet is not None
         import numpy as np
         receiver, (q_pre, q_contact, q_after) = member.receiver, member.q_receiver
@@ -268,25 +268,52 @@ class Handover(Behaviour):
             bimanual.TwoArmMove(member.arm, receiver, member.meet.q, meeting, timed=member.meet),
             phases.ArmMotion.between(receiver, q_pre, q_contact, touches=None),
             phases.HandAction(receiver, "grip", model.GRIP_CLOSED, watch=meeting),
-            two_arm_phases.ReleaseWhenHeld(member.arm, receiver, objects[0], member.giver_opens_to,
+            two_arm_phases.ReleaseWhenHeld(member.arm, receiver, call.primary, member.giver_opens_to,
                                            np.array([member.q_contact, member.q_after])),
-            phases.ArmMotion.between(receiver, q_contact, q_after, keeps=(objects[0],), touches=None),
+            phases.ArmMotion.between(receiver, q_contact, q_after, keeps=(call.primary,), touches=None),
         )
 
-    def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
+    def effect(self, scene: SceneModel, world: WorldState, call: Call, member: Member) -> WorldState:
         assert isinstance(member, HandoverMember) and member.T_site_object is not None and member.T_receiver_after is not None
-        obj = objects[0]
+        obj = call.primary
         w = world.with_grasp(state.Grasp(member.receiver, obj, member.T_site_object))
         return w.with_object(obj, member.T_receiver_after @ member.T_site_object)
 
-    def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
-        obj, receiver = objects[0], bimanual.other_arm(sim.scene, arm)
+    def success(self, sim: Simulation, call: Call, member: Member, predicted: WorldState) -> Outcome:
+        obj, arm, receiver = call.primary, call.arm, receiver_of(call)
         sim.forward()
         if not sim.holds(receiver, obj):
             return Outcome.failed(Reason.NOT_GRASPED, f"{receiver} hand does not hold {obj} after the hand-over", obj)
         if sim.holds(arm, obj):
             return Outcome.failed(Reason.STILL_HELD, f"{arm} hand still holds {obj} after the hand-over", obj)
         return Outcome(True, f"{obj} passed from the {arm} hand to the {receiver} hand")
+
+
+HANDOVER_POINTS = [(x, 0.0, z) for x in (0.48, 0.56) for z in (0.95, 1.05)]  # [m] in front of the torso, between the hands
+HANDOVER_APPROACH = 0.08  # [m] the receiving hand's pre-pose back along its approach
+HANDOVER_RETREAT = 0.10  # [m] each hand's retreat once the object changed hands
+
+
+def generate(source: SetSource, obj: str) -> dict[str, Any] | None:
+    """The hand-over set of a box the hand spans: where it is handed over (T_world_object, upright, four yaws) and
+    how the receiving hand takes it there (``receiver``: T_object_site, one of the box grasps). Which pairs suit
+    the giving hand's grasp is decided when it is known (Gr). None for other shapes."""
+    import numpy as np
+
+    from arms_bt.manipulation import set_geometry as g
+
+    half = g.hand_box(source, obj)
+    if half is None:
+        return None
+    out: list[dict[str, Any]] = []
+    for x, y, z in HANDOVER_POINTS:
+        for k in range(4):
+            yaw = k * np.pi / 2
+            for grasp in g.box_grasps(half):
+                out.append({"id": f"at_{x:.2f}_{y:.2f}_{z:.2f}_yaw{k * 90}/{grasp['id']}", "rank": len(out),
+                            "T": g.transform(g.rot("z", yaw), [x, y, z]), "receiver": grasp["T"],
+                            "approach": HANDOVER_APPROACH, "lift": HANDOVER_RETREAT})
+    return {**g.header(obj, SPEC.name, __name__), "candidates": out}
 
 
 BEHAVIOUR = Handover

@@ -20,10 +20,11 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from arms_bt.lazy import lazy_module
 from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, held_by
+from arms_bt.manipulation.call import Call
+from arms_bt.manipulation.parts import model, phases, pose, sets
 from arms_bt.manipulation.spec import BehaviourSpec
 from arms_bt.reasons import Reason, Rejection
 
@@ -31,20 +32,13 @@ if TYPE_CHECKING:
     import numpy as np
     from numpy.typing import NDArray
 
-    from arms_bt.manipulation import phases, sets
+    from arms_bt.manipulation.set_geometry import SetSource
     from arms_bt.manipulation.sets import Candidate
     from arms_bt.manipulation.world import PhysicalWorld, PredictedWorld
     from arms_bt.physics.sim import Simulation
-    from arms_bt.scene import model
     from arms_bt.scene.model import SceneModel
-    from arms_bt.world import pose
     from arms_bt.world.pose import Mat4
     from arms_bt.world.state import WorldState
-else:
-    phases = lazy_module("arms_bt.manipulation.phases")
-    sets = lazy_module("arms_bt.manipulation.sets")
-    model = lazy_module("arms_bt.scene.model")
-    pose = lazy_module("arms_bt.world.pose")
 
 SPEC = BehaviourSpec("remove_nut", 2, 2, None, roles=("tool", "nut"),
                      doc="bring the held tool (primary) onto the nut (secondary), press the trigger until the nut is off")
@@ -63,19 +57,19 @@ class RemoveNut(Behaviour):
     spec = SPEC
     lasting = True
 
-    def precondition(self, world: WorldState, arm: str, objects: tuple[str, ...]) -> Rejection | None:
-        return held_by(world, arm, objects[0])
+    def precondition(self, world: WorldState, call: Call) -> Rejection | None:
+        return held_by(world, call.arm, call.primary)
 
-    def lasting_key(self, objects: tuple[str, ...]) -> str:
-        return objects[1]
+    def lasting_key(self, call: Call) -> str:
+        return call.objects[1]
 
-    def candidates(self, scene: SceneModel, world: WorldState, objects: tuple[str, ...]) -> tuple[Candidate, ...]:
-        tool, nut = objects
-        return sets.load_set(tool, self.name, nut).candidates
+    def candidates(self, scene: SceneModel, world: WorldState, call: Call) -> tuple[Candidate, ...]:
+        tool, nut = call.objects
+        return sets.load_set(tool, self.name, nut, frame="T_nutsite_socketsite").candidates
 
-    def poses(self, scene: SceneModel, world: WorldState, arm: str, objects: tuple[str, ...], c: Candidate) -> Poses:
-        tool, nut = objects
-        grasp = world.grasp_of(arm)
+    def poses(self, scene: SceneModel, world: WorldState, call: Call, c: Candidate) -> Poses:
+        tool, nut = call.objects
+        grasp = world.grasp_of(call.arm)
         assert grasp is not None and grasp.object == tool  # the precondition
         axis = (world.objects[nut] @ scene.T_object_site(nut, nut))[:3, 2]  # out along the bolt, where the nut goes
         T_site_socket = grasp.T_site_object @ scene.T_object_site(tool, f"{tool}/socket")
@@ -85,26 +79,22 @@ class RemoveNut(Behaviour):
         return Poses(_along(contact, axis, c.approach), contact, _along(contact, axis, length + RUN_OUT + c.lift),
                      tuple(_along(contact, axis, d) for d in along))
 
-    def touches(self, objects: tuple[str, ...]) -> frozenset[str]:
-        return frozenset(objects)
-
-    def motion(self, member: Member, objects: tuple[str, ...]) -> tuple[phases.Phase, ...]:
-        arm, nut, touches = member.arm, objects[1], self.touches(objects)
-        candidate = next(c for c in sets.load_set(objects[0], self.name, nut).candidates if c.id == member.candidate)
+    def motion(self, call: Call, member: Member) -> tuple[phases.Phase, ...]:
+        (tool, nut), arm, touches = call.objects, member.arm, self.touches(call)
         return (
-            SeatAndFollow(arm, objects[0], nut, candidate, (member.q_contact, *member.q_via)),
-            phases.HandAction(arm, "trigger", model.TRIGGER_RETRACTED, 0.2, phases.Watch((objects[0],), touches=touches)),
-            phases.ArmMotion.between(arm, member.q_via[-1], member.q_after, keeps=(objects[0],), touches=touches),
+            SeatAndFollow(arm, tool, nut, member.candidate, (member.q_contact, *member.q_via)),
+            phases.HandAction(arm, "trigger", model.TRIGGER_RETRACTED, 0.2, phases.Watch((tool,), touches=touches)),
+            phases.ArmMotion.between(arm, member.q_via[-1], member.q_after, keeps=(tool,), touches=touches),
         )
 
-    def effect(self, scene: SceneModel, world: WorldState, member: Member, objects: tuple[str, ...]) -> WorldState:
-        nut = objects[1]
+    def effect(self, scene: SceneModel, world: WorldState, call: Call, member: Member) -> WorldState:
+        nut = call.objects[1]
         w = world.without_link(nut)
         rest = scene.site_at_rest(f"{nut}_rest")  # where the scene says the freed nut comes to rest
         return w.with_object(nut, rest) if rest is not None else w
 
-    def success(self, sim: Simulation, arm: str, objects: tuple[str, ...]) -> Outcome:
-        return nut_removed(sim, objects[1])
+    def success(self, sim: Simulation, call: Call, member: Member, predicted: WorldState) -> Outcome:
+        return nut_removed(sim, call.objects[1])
 
 
 @dataclass(frozen=True)
@@ -175,7 +165,7 @@ class SeatAndFollow:
         thread = sim.mechanisms.threads[self.nut]
         turn = float(sim.data.qpos[thread.turn_qpos] - sim.model.qpos0[thread.turn_qpos])
         w = w.with_object(self.nut, w.objects[self.nut] @ pose.make(np.zeros(3), pose.rot_z(-turn)))
-        poses = RemoveNut().poses(sim.scene, w, self.arm, (self.tool, self.nut), self.candidate)
+        poses = RemoveNut().poses(sim.scene, w, Call((self.tool, self.nut), self.arm), self.candidate)
         fresh = world.resolve(self.arm, [poses.contact, *poses.via], world.joint_values(self.arm))
         return np.array(fresh) if fresh is not None else fallback
 
@@ -274,6 +264,34 @@ def nut_removed(sim: Simulation, nut: str) -> Outcome:
         if sim.touching(sim.scene.objects[nut].geoms, sim.scene.objects[bolt].geoms):
             return Outcome.failed(Reason.NOT_REMOVED, f"{nut} still touches {bolt}", nut, **details)
     return Outcome(True, f"{nut} is off {bolt or 'its bolt'}", None, details)
+
+
+SOCKET_APPROACH = 0.04  # [m] the set's pre-pose distance along the bolt axis, and its retreat
+
+
+def generate(source: SetSource, obj: str) -> dict[str, Any] | None:
+    """The seats of tool ``obj``'s socket on each nut of the scene that a tool may act on (T_nutsite_socketsite):
+    the socket's seat site against the nut's outer face (socket z against the nut's axis), twelve rolls about the
+    axis (the hex repeats every 60 degrees; ``symmetry`` says so), handle down first; ``approach`` is the
+    pre-pose distance along the axis, ``press`` how far past the face the seat is commanded. None for an object
+    with no socket."""
+    import numpy as np
+
+    from arms_bt.manipulation import set_geometry as g
+
+    nuts = [n for n, roles in source.declaration.roles.items() if "nut" in roles]
+    if not source.has(f"{obj}/socket", "site") or len(nuts) != 1:
+        return None
+    nut = nuts[0]
+    T_face = source.in_body(nut, nut, kind="site")
+    flip = np.diag([1.0, -1.0, -1.0])
+    sockets: list[dict[str, Any]] = []
+    for roll_deg in sorted(range(0, 360, 30), key=lambda r: (abs(r - 180), r)):
+        rotation = T_face[:3, :3] @ flip @ g.rot("z", np.radians(roll_deg))
+        sockets.append({"id": f"roll{roll_deg:03d}", "rank": len(sockets), "T": g.transform(rotation, T_face[:3, 3]),
+                        "approach": SOCKET_APPROACH, "lift": SOCKET_APPROACH})
+    return {**g.header(obj, SPEC.name, __name__), "secondary": nut, "frame": f"T_nut_socket (site {obj}/socket on the nut)",
+            "symmetry": {"axis": "z", "order": 6}, "press": PRESS, "candidates": sockets}
 
 
 BEHAVIOUR = RemoveNut
