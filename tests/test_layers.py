@@ -179,3 +179,14 @@ def test_no_module_but_settings_reads_the_environment() -> None:
                     isinstance(node.value, ast.Name) and node.value.id == "os":
                 found.append(f"{path.relative_to(PACKAGE)}:{node.lineno}: os.{node.attr}")
     assert found == [], found
+
+
+def test_importing_the_package_changes_no_environment_variable() -> None:
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+    code = "import os, arms_bt, arms_bt.session; print(os.environ.get('OPENBLAS_NUM_THREADS'))"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "None"

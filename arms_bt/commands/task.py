@@ -73,7 +73,6 @@ def _perturbation(text: str) -> Any:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-
 def add_parsers(sub: Any) -> None:
     """``verify`` and ``run``, with the options they share."""
     for name, text in (("verify", "verify a task kinematically on the model world (moves no arm)"),
@@ -97,7 +96,7 @@ def add_parsers(sub: Any) -> None:
             s.add_argument("--perturb", action="append", default=[], type=_perturbation, metavar="KIND:ARGS@WHEN",
                            help="change the world during execution (repeatable): open:ARM, move:OBJ:DX,DY,DZ, "
                                 "rotate:OBJ:DEG or friction:NAME:SCALE, @start, @t=S, @before=NODE or @after=NODE, "
-                                "each optionally +S seconds; see README.md")
+                                "each optionally +S seconds; see docs/design/recovery.md")
             s.add_argument("--monitor", choices=("on", "off"), default="on",
                            help="watch every motion and stop it on a lost grasp, an unplanned contact or a tracking error")
             s.add_argument("--recovery", choices=("on", "off"), default="on",

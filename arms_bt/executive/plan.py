@@ -42,7 +42,7 @@ class NodeOptions:
     """Options that reach a node (nearer ones override)."""
 
     max_candidates: int | None = None
-    timeout: float = 2.0  # [s] planning budget, spent as work (see executive/budget.py)
+    timeout: float = 2.0  # [s] planning budget, spent as work (see planning/budget.py)
     retry: int = 1
     tolerance: float = 0.01  # [m]
     extra: tuple[tuple[str, object], ...] = ()

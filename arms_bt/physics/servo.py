@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 
 from arms_bt import interrupts, settings
 from arms_bt.errors import ArmsBtError
+from arms_bt.outcomes import ExitCode
 from arms_bt.planning.compiled import kernel
 
 if TYPE_CHECKING:
@@ -39,7 +40,6 @@ __all__ = ["CompiledServo", "bind"]
 DONE, PAIRS, WARNING, TRACKING, DUE = 0, 1, 2, 3, 4  # why the kernel's run of updates stopped (servo_kernel.servo)
 
 
-EXIT_INTERNAL = 3  # the command line's exit status for an internal error (arms_bt/cli.py)
 
 
 class _LogMessage(ctypes.Structure):  # the leading fields of MuJoCo's mjLogMessage (mjtype.h)
@@ -56,7 +56,7 @@ def _install_log_handler(lib: ctypes.CDLL) -> None:
 
     MuJoCo's own handler ends the process at an error (a stack overflow, say) without a word to Python, and an
     error handler must not return; this one first runs interrupts.last_words (the command line's: hold the arms,
-    close the recording, write the final report saying why), then exits with EXIT_INTERNAL. Warnings go to the
+    close the recording, write the final report saying why), then exits with ExitCode.INTERNAL. Warnings go to the
     handler that was there before.
     """
     set_handler = lib.mju_setLogHandler
@@ -73,7 +73,7 @@ def _install_log_handler(lib: ctypes.CDLL) -> None:
             except BaseException:  # noqa: BLE001 - nothing may keep the process from ending here
                 pass
         print(f"arms-bt: internal error: MuJoCo: {text}", file=sys.stderr, flush=True)
-        os._exit(EXIT_INTERNAL)
+        os._exit(ExitCode.INTERNAL)
 
     ours = _LOG_HANDLER(handle)
     previous = _LOG_HANDLER(set_handler(ctypes.cast(ours, ctypes.c_void_p)))

@@ -2,7 +2,7 @@
      `impact` lying on the table, a fixture holding a horizontal bolt with a nut threaded on it, and a
      catch (a chute) under the bolt's tip that brings the freed nut to rest on the table.
 
-     All of it is physics; the tool's mechanism (arms_bt/execution/mechanisms.py) only sets the socket
+     All of it is physics; the tool's mechanism (arms_bt/physics/mechanisms.py) only sets the socket
      motor from the trigger's position and switches the equalities impact/drive, nut/hold and nut/lock.
 
      Physical parameters (SI units; margins are ratios of capacity to demand):
@@ -60,7 +60,7 @@
     <numeric name="arms_bt:pose_class:impact:left_side" data="0.69653 -0.71753 0 0 0.7279"/>
     <numeric name="arms_bt:pose_class:impact:right_side" data="0.69653 0.71753 0 0 0.7279"/>
     <numeric name="arms_bt:pose_class:impact:trigger_down" data="0.73101 0 -0.68237 0 0.7915"/>
-    <!-- the tool's mechanism (arms_bt/execution/mechanisms.py) -->
+    <!-- the tool's mechanism (arms_bt/physics/mechanisms.py) -->
     <!-- trigger travel [m] past which the socket runs, travel below which it stops, socket speed [rad/s] -->
     <numeric name="arms_bt:trigger:impact" data="0.006 0.005 18"/>
     <!-- engagement of the socket on the nut: axis angle [rad], lateral offset [m], float compression [m]

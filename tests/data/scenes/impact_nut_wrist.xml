@@ -5,7 +5,7 @@
      `impact` lying on the table, a fixture holding a horizontal bolt with a nut threaded on it, and a
      catch (a chute) under the bolt's tip that brings the freed nut to rest on the table.
 
-     All of it is physics; the tool's mechanism (arms_bt/execution/mechanisms.py) only sets the socket
+     All of it is physics; the tool's mechanism (arms_bt/physics/mechanisms.py) only sets the socket
      motor from the trigger's position and switches the equalities impact/drive, nut/hold and nut/lock.
 
      Physical parameters (SI units; margins are ratios of capacity to demand):
@@ -60,7 +60,7 @@
          upright is its weight in the seeded draw: 2 of 5 seeds stand upright. -->
     <text name="arms_bt:pose_classes:impact" data="upright"/>
     <numeric name="arms_bt:pose_class:impact:upright" data="1 0 0.00052 0 0.8709 2"/>
-    <!-- the tool's mechanism (arms_bt/execution/mechanisms.py) -->
+    <!-- the tool's mechanism (arms_bt/physics/mechanisms.py) -->
     <!-- trigger travel [m] past which the socket runs, travel below which it stops, socket speed [rad/s] -->
     <numeric name="arms_bt:trigger:impact" data="0.006 0.005 18"/>
     <!-- engagement of the socket on the nut: axis angle [rad], lateral offset [m], float compression [m]
