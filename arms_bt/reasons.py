@@ -23,6 +23,7 @@ class Reason(Enum):
     NO_PATH = "no collision-free path"
     BUDGET = "budget exhausted"
     NOT_HELD = "object not held by this arm"
+    LINKED = "linked (L)"
     NOT_UPRIGHT = "not resting as its manipulation set assumes"
     BAD_OPTION = "an option the node cannot use"
     LATER_MEMBER_FAILED = "planned, but a later linked member failed from it"
@@ -65,6 +66,8 @@ class Rejection:
             return self.reason.value
         if self.reason is Reason.IN_COLLISION:
             return f"{self.reason.value} with {self.detail}"
+        if self.reason is Reason.LINKED:
+            return f"{self.detail} (L)"  # "nut: on bolt (L)"
         if self.reason is Reason.LOST_GRASP:
             return f"{self.reason.value} of {self.detail}"
         if self.reason in (Reason.UNPLANNED_CONTACT, Reason.TRACKING, Reason.UNSTABLE, Reason.UNSAFE):

@@ -204,3 +204,16 @@ def test_a_task_file_over_ten_mebibytes_is_refused_before_it_is_read(tmp_path, c
     assert main(["check", str(f)]) == 2
     assert "at most 10,485,760 bytes" in capsys.readouterr().err
     assert main(["verify", str(f)]) == 2
+
+
+def test_a_capped_set_says_how_many_candidates_max_candidates_left_untried(tmp_path, capsys):
+    capped = tmp_path / "capped.task"
+    capped.write_text((DATA / "far_block.task").read_text().replace("beh power_grasp(block)",
+                                                                     "beh power_grasp(block) with max_candidates=3")
+                      .replace('"scenes/far_block.xml"', f'"{DATA / "scenes" / "far_block.xml"}"'))
+    report = tmp_path / "r.json"
+    assert main(["verify", str(capped), "--report", str(report)]) == 1
+    f = json.loads(report.read_text())["failure"]
+    assert f["tried"] == 6  # 3 for each arm
+    assert f["message"].endswith("; 3 of 8 candidates tried (max_candidates=3)")
+    assert "3 of 8 candidates tried (max_candidates=3)" in capsys.readouterr().err

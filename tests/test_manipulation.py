@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from conftest import ROOT
 
 from arms_bt.executive.atomic import generate_manipulation_set
@@ -60,3 +61,24 @@ def test_caches_clear_makes_a_rewritten_set_file_read_again(tmp_path):
     assert [c.id for c in load_set("thing", "power_grasp", root=tmp_path).candidates] == ["a"]  # kept for the process
     caches.clear()
     assert [c.id for c in load_set("thing", "power_grasp", root=tmp_path).candidates] == ["b"]
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    (lambda c: c.pop("id"), "candidate '#0': 'id' is a required property"),
+    (lambda c: c.update(approach=float("nan")), "candidate 'a': approach holds a number that is not finite"),
+    (lambda c: c["T"][0].__setitem__(0, 2.0), "candidate 'a': T is not a rigid transform"),
+    (lambda c: c.update(T=[[1, 0, 0]]), "candidate 'a': field T: [[1, 0, 0]] is too short"),
+])
+def test_a_damaged_set_file_is_an_input_error_naming_file_candidate_and_field(tmp_path, change, message):
+    from arms_bt import caches
+    from arms_bt.errors import InputError
+
+    folder = tmp_path / "thing"
+    folder.mkdir()
+    entry = {"id": "a", "rank": 0, "T": np.eye(4).tolist(), "approach": 0.1, "lift": 0.1}
+    change(entry)
+    (folder / "power_grasp.json").write_text(json.dumps({"candidates": [entry]}))
+    caches.clear()
+    with pytest.raises(InputError) as raised:
+        load_set("thing", "power_grasp", root=tmp_path)
+    assert str(raised.value).startswith(f"{folder / 'power_grasp.json'}: {message}")

@@ -43,11 +43,13 @@ def generate_manipulation_set(
     collision-free, ranked."""
     counts: Counter[Rejection] = Counter()
     arm = call.arm
-    candidates = behaviour.candidates(ctx.scene, world, call)[:max_candidates]
+    everything = behaviour.candidates(ctx.scene, world, call)
+    candidates = everything[:max_candidates]
+    left_out = len(everything) - len(candidates)
     not_possible = behaviour.precondition(world, call)
     if not_possible is not None:
         counts[not_possible] += len(candidates)
-        return ManipulationSetResult((), counts)
+        return ManipulationSetResult((), counts, left_out=left_out)
     ik, qpos, q_now = ctx.ik[arm], ctx.qpos(world), world.arms[arm]
     grasp = world.grasp_of(arm)
     held = (grasp.object, grasp.T_site_object) if grasp else None
@@ -102,7 +104,7 @@ def generate_manipulation_set(
             continue
         members.append(member)
     key = (lambda m: (m.cost, m.rank)) if behaviour.rank_by_motion else (lambda m: (m.rank, m.cost))
-    return ManipulationSetResult(tuple(sorted(members, key=key)), counts, tuple(rejected))
+    return ManipulationSetResult(tuple(sorted(members, key=key)), counts, tuple(rejected), left_out)
 
 
 def _between(*qs: np.ndarray, steps: int = 4) -> list[np.ndarray]:

@@ -35,6 +35,7 @@ class ManipulationSetResult:
     members: tuple[Member, ...]
     counts: Counter[Rejection]  # candidates rejected per reason
     rejected: tuple[Tried, ...] = ()
+    left_out: int = 0  # candidates of the set never tried because of the node's max_candidates
 
 
 @dataclass(frozen=True)

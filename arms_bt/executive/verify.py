@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Iterator, Sequence
+from dataclasses import replace
 
 import numpy as np
 import py_trees
@@ -128,6 +129,7 @@ class Verifier:
         tried = self.tried.setdefault(beh.node_id, [])
         yielded = 0
         accounted: Counter[str] = Counter()
+        left_out = 0  # the most candidates one arm's set left untried for max_candidates
         try:
             behaviour = implementation(beh.behaviour)
             for arm in self.arms_for(beh, world):
@@ -135,6 +137,7 @@ class Verifier:
                 call = beh.call(arm)
                 result = generate_manipulation_set(self.ctx, world, behaviour, call, budget, opts.max_candidates)
                 result = self._idle_arm_away(world, behaviour, beh, call, budget, result)
+                left_out = max(left_out, result.left_out)
                 counts.update(result.counts)
                 tried.extend(result.rejected)
                 for member in result.members:
@@ -164,7 +167,7 @@ class Verifier:
             self._fail(Failure(beh.node_id, Reason.UNSUPPORTED, str(exc), counts))
             return
         self.work.update(Counter(budget.tally()) - accounted)
-        self._fail(_node_failure(beh.node_id, counts, budget, yielded))
+        self._fail(_node_failure(beh.node_id, counts, budget, yielded, left_out, opts.max_candidates))
 
     def _idle_arm_away(self, world: WorldState, behaviour: Behaviour, beh: BehSeq, call: Call, budget: Budget,
                        result: ManipulationSetResult) -> ManipulationSetResult:
@@ -221,7 +224,16 @@ class Verifier:
         return out
 
 
-def _node_failure(node: str, counts: Counter[Rejection], budget: Budget, yielded: int) -> Failure:
+def _node_failure(node: str, counts: Counter[Rejection], budget: Budget, yielded: int, left_out: int = 0,
+                  cap: int | None = None) -> Failure:
+    failure = _why_failed(node, counts, budget, yielded)
+    if left_out and failure.own:  # say what the option hid: "10 of 24 candidates tried (max_candidates=10)"
+        failure = replace(failure, message=f"{failure.message}; {cap} of {cap + left_out if cap else left_out} candidates "
+                                           f"tried (max_candidates={cap})")
+    return failure
+
+
+def _why_failed(node: str, counts: Counter[Rejection], budget: Budget, yielded: int) -> Failure:
     tried = sum(counts.values())
     if yielded:
         return Failure(node, Reason.LATER_MEMBER_FAILED,

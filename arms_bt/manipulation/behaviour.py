@@ -62,7 +62,7 @@ else:
     phases = lazy_module("arms_bt.manipulation.phases")
     pose = lazy_module("arms_bt.world.pose")
 
-__all__ = ["Behaviour", "IdleMove", "Member", "Outcome", "Poses", "held_by", "held_by_none", "lift"]
+__all__ = ["Behaviour", "IdleMove", "Member", "Outcome", "Poses", "free_to_move", "held_by", "held_by_none", "lift"]
 
 
 @dataclass(frozen=True)
@@ -208,6 +208,14 @@ def held_by(world: WorldState, arm: str, obj: str) -> Rejection | None:
     if grasp is None or grasp.object != obj:
         return Rejection(Reason.NOT_HELD)
     return None
+
+
+def free_to_move(world: WorldState, obj: str) -> Rejection | None:
+    """LINKED while ``obj`` is linked (L) to another object (a nut on its bolt): nothing may grasp, push or lift it
+    until a behaviour whose effect breaks the link has run. W_model's L in verification, W_est's (read from
+    physics: the thread's state) when re-planning."""
+    to = next((b for a, b in world.links if a == obj), None)
+    return Rejection(Reason.LINKED, f"{obj}: on {to}") if to is not None else None
 
 
 def held_by_none(world: WorldState, obj: str) -> Rejection | None:

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, lift
+from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, free_to_move, lift
 from arms_bt.manipulation.parts import model, pose, sets, state
-from arms_bt.reasons import Reason
+from arms_bt.reasons import Reason, Rejection
 
 if TYPE_CHECKING:
     from arms_bt.manipulation.call import Call
@@ -27,6 +27,9 @@ __all__ = ["GraspBehaviour"]
 
 class GraspBehaviour(Behaviour):
     """A one-hand grasp from an offline set of T_object_site candidates, then a lift."""
+
+    def precondition(self, world: WorldState, call: Call) -> Rejection | None:
+        return free_to_move(world, call.primary)
 
     def candidates(self, scene: SceneModel, world: WorldState, call: Call) -> tuple[Candidate, ...]:
         return sets.load_set(call.primary, self.name, frame="T_object_site").candidates

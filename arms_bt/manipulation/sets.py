@@ -20,6 +20,7 @@ import numpy as np
 
 from arms_bt import caches
 from arms_bt.errors import InputError, Unsupported
+from arms_bt.manipulation.set_schema import validate
 from arms_bt.resources import manipulation_dir
 from arms_bt.world.pose import Mat4
 
@@ -53,10 +54,13 @@ def _candidate(raw: dict, frame: str) -> Candidate:
 
 @lru_cache(maxsize=64)
 def _read(path: Path) -> dict:
+    """The set file, checked against its schema (arms_bt/manipulation/set_schema.py): InputError if it is not one."""
     try:
-        return json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise InputError(f"{path}: cannot read manipulation set: {exc}") from None
+    validate(path, data)
+    return data  # type: ignore[no-any-return]
 
 
 caches.register(_read.cache_clear)

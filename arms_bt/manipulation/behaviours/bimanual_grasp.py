@@ -35,7 +35,7 @@ from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 from arms_bt import caches
-from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, held_by_none, lift
+from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, free_to_move, held_by_none, lift
 from arms_bt.manipulation.parts import bimanual, model, phases, pose, sets, state
 from arms_bt.manipulation.spec import BehaviourSpec
 from arms_bt.reasons import Reason, Rejection
@@ -90,7 +90,7 @@ class BimanualGrasp(Behaviour):
     rank_by_motion = False  # the offline rank: hands far enough apart to hold the bar level first
 
     def precondition(self, world: WorldState, call: Call) -> Rejection | None:
-        return held_by_none(world, call.primary)
+        return free_to_move(world, call.primary) or held_by_none(world, call.primary)
 
     def plans_approach(self, world: WorldState, call: Call) -> bool:
         return False  # both arms go to their pre-poses along one two-arm path (the motion's first leg)

@@ -19,7 +19,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 from arms_bt.errors import Unsupported
-from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, held_by, lift
+from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, free_to_move, held_by, lift
 from arms_bt.manipulation.parts import bimanual, pose, sets, two_hand_place
 from arms_bt.manipulation.spec import BehaviourSpec
 from arms_bt.reasons import Reason, Rejection
@@ -51,7 +51,7 @@ class Place(Behaviour):
     closes_hand = False
 
     def precondition(self, world: WorldState, call: Call) -> Rejection | None:
-        return held_by(world, call.arm, call.primary)
+        return free_to_move(world, call.primary) or held_by(world, call.arm, call.primary)
 
     def candidates(self, scene: SceneModel, world: WorldState, call: Call) -> tuple[Candidate, ...]:
         obj, surface = call.objects

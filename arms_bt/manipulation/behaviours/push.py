@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, held_by_none, lift
+from arms_bt.manipulation.behaviour import Behaviour, Member, Outcome, Poses, free_to_move, held_by_none, lift
 from arms_bt.manipulation.parts import model, phases, pose, sets, state
 from arms_bt.manipulation.spec import BehaviourSpec, OptionSpec
 from arms_bt.reasons import Reason, Rejection
@@ -66,7 +66,7 @@ class Push(Behaviour):
     closes_hand = False  # nothing is grasped: the hand closes empty before the approach and stays closed
 
     def precondition(self, world: WorldState, call: Call) -> Rejection | None:
-        held = held_by_none(world, call.primary)
+        held = free_to_move(world, call.primary) or held_by_none(world, call.primary)
         if held is not None:
             return held
         up = float(world.objects[call.primary][2, 2])  # the object's z against the world's: the set assumes it upright
