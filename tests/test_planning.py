@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import mujoco
 import numpy as np
 
@@ -89,3 +91,40 @@ def test_toppra_times_paths_of_a_few_microradians_to_a_few_radians():
         assert np.abs(v).max() < VELOCITY_LIMIT * 1.05
         durations.append(traj.dt * (len(traj.q) - 1))
     assert durations[1:] == sorted(durations[1:])  # longer paths take longer
+
+
+def test_a_damaged_compiled_kernel_is_built_again_not_loaded(tmp_path, monkeypatch, capsys):
+    """A kernel truncated to 1 kB in the cache would crash the process when loaded (SIGBUS): it is found by its seal
+    and built again, saying so in one line. (The build itself is stood in for by a copy of this process's own.)"""
+    import shutil
+
+    from arms_bt import settings
+    from arms_bt.planning import compiled
+
+    good = compiled._path(settings.cache_dir() / compiled._tag())
+    compiled.kernel()  # this process's kernel, built and sealed if it was not
+    assert compiled._intact(good)
+    folder = tmp_path / compiled._tag()
+    folder.mkdir()
+    damaged = compiled._path(folder)
+    damaged.write_bytes(good.read_bytes()[:1024])
+    shutil.copy(compiled._seal(good), compiled._seal(damaged))
+    rebuilt: list[Path] = []
+
+    def build(target_folder: Path) -> Path:
+        rebuilt.append(target_folder)
+        shutil.copy(good, compiled._path(target_folder))
+        shutil.copy(compiled._seal(good), compiled._seal(compiled._path(target_folder)))
+        return compiled._path(target_folder)
+
+    monkeypatch.setattr(compiled, "build", build)
+    monkeypatch.setenv("ARMS_BT_CACHE", str(tmp_path))
+    compiled.kernel.cache_clear()
+    try:
+        module = compiled.kernel()
+    finally:
+        compiled.kernel.cache_clear()
+    assert rebuilt == [folder] and compiled._intact(damaged)
+    assert all(callable(getattr(module, name)) for name in compiled.SIGNATURES)
+    (line,) = [ln for ln in capsys.readouterr().err.splitlines() if "damaged" in ln]
+    assert str(folder) in line and "building them again" in line

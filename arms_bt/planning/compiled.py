@@ -84,11 +84,30 @@ def build(folder: Path) -> Path:
                    check=True, capture_output=True, timeout=600)
     built = _path(tmp)
     target = _path(folder)
+    seal = tmp / "seal"
+    seal.write_text(_digest(built))
     os.replace(built, target)  # atomic: a concurrent builder's result is as good as ours
+    os.replace(seal, _seal(target))  # the build's size and hash, checked before every load
     for leftover in tmp.iterdir():
         leftover.unlink()
     tmp.rmdir()
     return target
+
+
+def _seal(path: Path) -> Path:
+    return path.with_name(path.name + ".sha256")
+
+
+def _digest(path: Path) -> str:
+    data = path.read_bytes()
+    return f"{len(data)} {hashlib.sha256(data).hexdigest()}"
+
+
+def _intact(path: Path) -> bool:
+    """Whether the built kernel is the file its build sealed (a truncated or damaged one would crash the process when
+    loaded: SIGBUS, no message). About a millisecond."""
+    seal = _seal(path)
+    return path.exists() and seal.exists() and seal.read_text() == _digest(path)
 
 
 @cache
@@ -98,7 +117,10 @@ def kernel() -> ModuleType | SimpleNamespace:
         folder = settings.cache_dir() / _tag()
         try:
             path = _path(folder)
-            if not path.exists():
+            if path.exists() and _seal(path).exists() and not _intact(path):
+                print(f"arms-bt: the compiled kernels in {folder} are damaged (not the file their build sealed); "
+                      "building them again", file=sys.stderr)
+            if not _intact(path):
                 build(folder)
             return _load_extension(path)
         except (OSError, subprocess.SubprocessError, ImportError) as exc:
