@@ -49,6 +49,13 @@ class Request:
     monitor: bool = True  # watch every motion (lost grasp, unplanned contact, tracking) and stop it on a violation
     recovery: bool = True  # after a failure: clear the hand, re-enter the linked group whose fact was lost
 
+    def options(self, command: str) -> dict[str, object]:
+        """The options that decide the outcome, as the report records them (so the job can be run again exactly)."""
+        out: dict[str, object] = {"all_routes": self.all_routes}
+        if command == "run":
+            out.update(perturb=[p.text for p in self.perturb], monitor=self.monitor, recovery=self.recovery)
+        return out
+
 
 class Session:
     """Holds what a verify or run builds, so that an interrupt can still report."""
@@ -61,6 +68,7 @@ class Session:
         self.request = request
         self.scenes = scenes  # a long-lived worker's cache: each scene loaded once, shared by its sessions
         self.report = report or Report(request.task or "", str(request.path), command, request.seed, request.noise)
+        self.report.options = request.options(command)
         self.recorder: Recorder | None = recorder
         self.on_phase = on_phase
         self.sim: Simulation | None = None  # set by verify(); the CLI holds its arms on an interrupt

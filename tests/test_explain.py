@@ -111,6 +111,7 @@ def test_a_drop_with_recovery_off_names_the_lost_grasp_and_its_node(tmp_path, ca
     command = next(line for line in lines if line.startswith("  record it: "))
     args = _parser().parse_args(shlex.split(command.removeprefix("  record it: "))[1:])
     assert [p.text for p in args.perturb] == [DROP] and (args.command, args.seed, args.task) == ("run", 0, "pick_place")
+    assert (args.recovery, args.monitor) == ("off", "on")  # the report records the request's options
 
 
 def test_the_rerun_command_repeats_the_job(regrasp8, capsys):

@@ -25,6 +25,7 @@ class Report:
     status: RunStatus = RunStatus.FAILURE  # agrees with the exit status (RunStatus.of_exit)
     phase: RunPhase = RunPhase.START_UP  # the phase reached
     error: str | None = None  # for status error: the one-line message
+    options: dict[str, Any] = field(default_factory=dict)  # the request's: all_routes; for run perturb, monitor, recovery
     timings: dict[str, float] = field(default_factory=dict)  # [s] verify, execute
     work: dict[str, int] = field(default_factory=dict)  # verification's checks, IK iterations and solves, RRT queries
     behaviours: list[dict[str, Any]] = field(default_factory=list)

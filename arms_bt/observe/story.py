@@ -60,8 +60,9 @@ def story(report: dict[str, Any], rerun: str | None = None) -> list[str]:
     else:
         out = f"{report['task'] or 'task'}-seed{report['seed']}.rrd"
         lines += [f"  record it: {rerun_command(report, out)}", f"  then open it: {shlex.join(['rerun', out])}"]
-        unrecorded = "--monitor, --recovery or --all-routes" if report["command"] == "run" else "--all-routes"
-        lines += [f"  (the report does not record {unrecorded}: add it if the job used it)"]
+        if not isinstance(report.get("options"), dict):  # a report of an older arms-bt
+            unrecorded = "--monitor, --recovery or --all-routes" if report["command"] == "run" else "--all-routes"
+            lines += [f"  (the report does not record {unrecorded}: add it if the job used it)"]
     return lines
 
 
@@ -71,7 +72,15 @@ def rerun_command(report: dict[str, Any], out: str) -> str:
     if report["task"]:
         words += ["--task", report["task"]]
     words += ["--seed", str(report["seed"]), "--noise", f"{report['noise']:g}"]
-    if report["command"] == "run":
+    options = report.get("options")
+    if isinstance(options, dict):  # the request's own options (arms-bt records them in every report)
+        words += ["--all-routes"] if options.get("all_routes") else []
+        if report["command"] == "run":
+            for spec in options.get("perturb") or []:
+                words += ["--perturb", str(spec)]
+            words += ["--monitor", "off"] if options.get("monitor") is False else []
+            words += ["--recovery", "off"] if options.get("recovery") is False else []
+    elif report["command"] == "run":  # an older report: the perturbations that were applied
         for p in report.get("perturbations", []):
             if isinstance(p.get("perturbation"), str):
                 words += ["--perturb", p["perturbation"]]
