@@ -184,6 +184,8 @@ class Session:
             self.report.perturbations = list(self.perturber.applied) if self.perturber else []
         sim.hold()
         sim.run(0.5)
+        if self.perturber is not None:  # one that came during the settle is in the report too
+            self.report.perturbations = list(self.perturber.applied)
         checks = final_check(executor)
         self.report.final_check = [c.as_dict() for c in checks]
         if status is not Status.SUCCESS:

@@ -163,3 +163,12 @@ def test_a_hand_stopped_beside_the_standing_driver_backs_out_before_the_new_appr
     retry = next(p for p in r.replans if p["time"] > stop["time"])
     assert retry["why"] == "retry after a failure" and retry["outcome"] == "planned"
     assert r.status == "success" and r.final_check[-1]["ok"]
+
+
+def test_a_perturbation_during_the_final_settle_is_in_the_report():
+    """The run's last half second (the arms held while the world comes to rest) is watched and reported too."""
+    late = "move:block:0.002,0,0@after=pick_place/linked/place(block, tray)+0.2"
+    session = run_task(PICK_PLACE, 0, late)
+    r = session.report
+    (applied,) = r.perturbations
+    assert applied["perturbation"] == late and applied["time"] > max(e["time"] for e in r.events)
