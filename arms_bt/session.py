@@ -189,7 +189,11 @@ class Session:
         checks = final_check(executor)
         self.report.final_check = [c.as_dict() for c in checks]
         if status is not Status.SUCCESS:
-            self.report.set_failure(executor.failure or Failure(root.node_id, Reason.NOT_GRASPED, "the tree failed"))
+            failure = executor.failure or Failure(root.node_id, Reason.NOT_GRASPED, "the tree failed")
+            self.report.set_failure(failure)
+            first = executor.first_causes.get(failure.node)
+            if first is not None and first != failure.message and self.report.failure is not None:
+                self.report.failure["first_cause"] = first  # what physics showed when this node first failed
             raise TaskFailed(f"execution failed at {self._failure_text()}")
         bad = next((c for c in checks if not c.outcome.ok), None)
         if bad is not None:
@@ -207,6 +211,8 @@ class Session:
         last = self.report.recoveries[-1] if self.report.recoveries else None
         if last is not None and last.get("at") == f.get("node"):
             text += f" (re-entered there after: {last.get('why')})"
+        if f.get("first_cause"):
+            text += f"; first: {f['first_cause']}"
         return text
 
 

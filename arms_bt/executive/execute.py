@@ -78,6 +78,7 @@ class Executor:
     failed_at: float = -1.0  # [s] simulated time of the last failure during execution
     cleared_at: float = -1.0  # [s] simulated time of the last recovery of a hand
     replan_failed: bool = False  # the last failure was a re-plan from W_est that found nothing
+    first_causes: dict[str, str] = field(default_factory=dict)  # beh id -> what physics showed when it first failed
 
     def __post_init__(self) -> None:
         self.steps = dict(self.plan.steps)
@@ -254,6 +255,7 @@ class Executor:
         failed is kept for the retry)."""
         reason = outcome.rejection.reason if outcome.rejection else Reason.NOT_GRASPED
         self.failure, self.replan_failed = Failure(beh.node_id, reason, outcome.message), False
+        self.first_causes.setdefault(beh.node_id, outcome.message)
         step, sim = self.steps[beh.node_id], self.world.sim
         kept = step.before.grasp_of(step.arm)
         self.failed_at = sim.time

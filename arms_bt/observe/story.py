@@ -98,6 +98,8 @@ def failure_text(report: dict[str, Any]) -> str:
     recoveries = report.get("recoveries") or []
     if stage == "execution" and recoveries and recoveries[-1].get("at") == f.get("node"):
         text += f" (re-entered there after: {recoveries[-1].get('why')})"
+    if f.get("first_cause"):
+        text += f"; first: {f['first_cause']}"
     return text
 
 

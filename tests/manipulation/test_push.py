@@ -80,3 +80,13 @@ def test_a_push_without_a_length_is_a_located_error(tmp_path, distance):
     task.write_text(TASK.read_text().replace("distance=10cm", f"distance={distance}"))
     (d,) = check_file(task).diagnostics
     assert (d.span.line, d.code[0]) == (6, "E")
+
+
+def test_when_the_retry_fails_too_the_one_line_failure_names_the_first_cause(capsys):
+    """With its retry, the stuck push fails twice: first on its end-condition (the block tipped, not slid), then in
+    the re-plan (a tipped block is no longer upright). The one-line failure names both, the first cause first seen."""
+    from arms_bt.commands.cli import main
+
+    assert main(["run", str(TASK), "--seed", "0", "--noise", "0.003", "--perturb", "friction:block:30@start"]) == 1
+    line = capsys.readouterr().err.splitlines()[0]
+    assert line.startswith(f"arms-bt: execution failed at {NODE}: ") and "; first: block moved" in line
