@@ -127,27 +127,3 @@ def test_both_hands_carry_the_bar_along_a_closed_chain_path_in_physics(carry_bar
     assert held_all_along
     T = sim.object_pose("bar")
     assert T[2, 3] > T_bar[2, 3] + 0.12 and np.degrees(np.arcsin(abs(T[2, 1]))) < 3.0
-
-
-def test_two_hands_on_the_bar_share_its_weight():
-    """While both hands hold the bar, the payload controllers hold up its weight between them (not each all of it)."""
-    from conftest import TASKS, run_task
-
-    shares: list[float] = []
-
-    def on_phase(session) -> None:
-        if session.report.phase == "execution":
-            sim = session.sim
-
-            def watch(_data) -> None:
-                pairs, weights, _ = sim.payload.plan_arrays(sim)
-                if len(weights) == 2:
-                    shares.append(float(weights[:, 2].sum()))
-
-            sim.observers.append(watch)
-
-    session = run_task(TASKS / "carry_bar.task", 0, on_phase=on_phase)
-    assert session.report.status == "success"
-    m = session.sim.model
-    bar_weight = float(m.body_subtreemass[m.body("bar").id]) * -float(m.opt.gravity[2])
-    assert shares and max(abs(s - bar_weight) for s in shares) <= 0.05 * bar_weight

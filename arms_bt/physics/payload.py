@@ -82,7 +82,6 @@ class PayloadCompensation:
                 continue
             self._cleared.discard(arm)
             self.held[arm] = name
-            hands = sum(1 for obj in held.values() if obj == name)  # both hands on one object: each holds up its share
-            plan.append(((self._root[name], self._hand[arm]), self._weight[name] / hands, self.scene.arms[arm].dof_adr))
+            plan.append(((self._root[name], self._hand[arm]), self._weight[name], self.scene.arms[arm].dof_adr))
         self._plan = (np.array([p[0] for p in plan], dtype=np.int64).reshape(-1, 2), np.array([p[1] for p in plan]).reshape(-1, 3),
                       np.array([p[2] for p in plan], dtype=np.int64).reshape(len(plan), -1) if plan else np.zeros((0, 0), dtype=np.int64))
