@@ -153,12 +153,13 @@ def test_the_largest_seed_runs_and_reports_and_recording_must_differ(tmp_path, c
     assert [p.name for p in tmp_path.iterdir()] == ["r.json"]  # the report's temporary file is gone
 
 
-def test_behaviour_without_motion_cannot_be_verified(tmp_path, capsys):
+def test_a_behaviour_with_no_set_for_its_object_is_refused_before_any_work(tmp_path, capsys):
     f = tmp_path / "pinch.task"
     f.write_text('scene "tabletop"\ntask t {\n    beh pinch_grasp(block)\n}\n')
-    assert main(["check", str(f)]) == 0  # the language knows it
-    assert main(["verify", str(f)]) == 1  # arms-bt cannot do it yet, and says so
-    assert "pinch_grasp" in capsys.readouterr().err
+    assert main(["check", str(f)]) == 2  # the language knows the behaviour, and that the block has no pinch set
+    assert main(["verify", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "error[E060]" in err and "pinch_grasp(block)" in err
 
 
 FIVE_MISTAKES = '''scene "tabletop"

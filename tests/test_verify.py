@@ -52,7 +52,9 @@ def test_seq_commits_to_the_first_grasp(tmp_path):
     [("beh bimanual_grasp(block)", "no manipulation set for bimanual_grasp(block)"),
      ("beh pinch_grasp(block)", "no manipulation set for pinch_grasp(block)")],
 )
-def test_what_cannot_be_done_yet_fails_its_node_and_falls_back(tmp_path, statement, reason):
+def test_what_cannot_be_done_yet_fails_its_node_and_falls_back(tmp_path, monkeypatch, statement, reason):
+    """A set that check saw but verification cannot load (removed since, say) fails its node; the choose falls back."""
+    _sets_said_to_exist(monkeypatch)
     f = tmp_path / "fallback.task"
     f.write_text(f'scene "tabletop"\ntask t {{\n    choose {{\n        {statement}\n'
                  '        linked { beh power_grasp(block)\n                 beh place(block, tray) }\n    }\n}\n')
@@ -79,7 +81,16 @@ def test_a_linked_group_blames_the_member_that_really_failed(tmp_path):
         assert r["tried"] == sum(r["counts"].values())
 
 
-def test_routes_report_why_each_earlier_route_was_not_taken_and_later_ones_not_tried(tmp_path):
+def _sets_said_to_exist(monkeypatch) -> None:
+    """The checker told that every set file exists: verification then meets the missing ones itself."""
+    from arms_bt.dsl import sets_index
+
+    monkeypatch.setattr(sets_index, "set_entry", lambda obj, behaviour, root=None: sets_index.SetEntry(
+        sets_index.set_path(obj, behaviour), None))
+
+
+def test_routes_report_why_each_earlier_route_was_not_taken_and_later_ones_not_tried(tmp_path, monkeypatch):
+    _sets_said_to_exist(monkeypatch)  # route far's pinch of the block has no set: it fails in verification
     f = tmp_path / "routes.task"
     f.write_text('scene "tabletop"\ntask t {\n    choose {\n        route far { beh pinch_grasp(block) }\n'
                  '        route near { linked { beh power_grasp(block)\n beh place(block, tray) } }\n'

@@ -52,7 +52,7 @@ def two_hundred_lines() -> str:
                   "            # the other hand", "            beh power_grasp(block) arm left",
                   "            beh place(block, tray) arm left with tolerance=0.01m", "        } with max_candidates=4",
                   "        linked {", "            beh power_grasp(block)", "            beh place(block, table)",
-                  "        }", "    } with tolerance=1cm", "    seq {", "        beh pinch_grasp(block) arm right",
+                  "        }", "    } with tolerance=1cm", "    seq {", "        beh power_grasp(block) arm right",
                   "        beh place(block, tray) with timeout=750ms", "    } with retry=1", "}", ""]
         k += 1
     while len(lines) < 200:

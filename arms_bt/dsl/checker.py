@@ -1,8 +1,10 @@
 """``arms-bt check``: every mistake of a task file, located, before any model is loaded.
 
-The checker reads the scene's declaration (plain XML, no physics) and the
-behaviour registry, and nothing else: a behaviour added to the registry is
-checked without changing this module. All traversals are iterative.
+The checker reads the scene's declaration (plain XML, no physics), the
+behaviour registry and the keys of the manipulation-set files
+(:mod:`arms_bt.dsl.sets_index`, E060), and nothing else: a behaviour added to
+the registry is checked without changing this module. All traversals are
+iterative.
 """
 
 from __future__ import annotations
@@ -12,8 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from arms_bt.dsl import ast as a
+from arms_bt.dsl import sets_index
 from arms_bt.dsl.braces import MAX_DEPTH
-from arms_bt.dsl.defines import DefineInfo, analyse_defines, calls_in
+from arms_bt.dsl.defines import MAX_EXPANDED_NODES, DefineInfo, analyse_defines, calls_in, expanded_size, largest_chain
 from arms_bt.dsl.diagnostics import Diagnostic, LineIndex, Severity, did_you_mean, sort_diagnostics
 from arms_bt.dsl.options import check_value, node_option
 from arms_bt.dsl.parser import parse_source
@@ -60,6 +63,7 @@ class _Checker:
         for d in program.defines:
             self.defines.setdefault(d.name.text, d)
         self.info: DefineInfo = analyse_defines(self.defines)
+        self._index: LineIndex | None = None
 
     def report(self, code: str, span: a.Span, message: str, hint: str | None = None,
                severity: Severity = "error") -> None:
@@ -74,6 +78,11 @@ class _Checker:
         rest = self.program.source[name.span.end:]
         offset = name.span.end + len(rest) - len(rest.lstrip())
         return name.span.start in self.repairs or offset in self.repairs
+
+    def repaired_next(self, option: a.Option) -> bool:
+        """Whether the parser repaired the token after ``option``'s value (``5 s``: the unit was split off)."""
+        rest = self.program.source[option.span.end:]
+        return option.span.end + len(rest) - len(rest.lstrip()) in self.repairs
 
     def run(self) -> list[Diagnostic]:
         self._file()
@@ -136,6 +145,8 @@ class _Checker:
             self._stmt(stmt, parent, params)
             stack.extend((c, stmt) for c in reversed(a.children(stmt)))
         self._expanded_depth(owner)
+        if isinstance(owner, a.Task) and self._expanded_size(owner):
+            self._data_through_calls(owner)
 
     def _stmt(self, stmt: a.Stmt, parent: object, params: set[str]) -> None:
         if isinstance(stmt, a.Beh):
@@ -188,24 +199,6 @@ class _Checker:
                     f"gives it {what}", f"the objects of `{scene.name}` that are a {role}: {_listing(players)}" if players
                     else f"scene `{scene.name}` has no object that is a {role} ({ROLES[role]})")
 
-    def _param_roles(self, define: a.Define, seen: frozenset[str] = frozenset()) -> dict[str, list[tuple[str, str]]]:
-        """For each parameter of ``define``: the (role, behaviour) of every beh, here or in defines it calls, it reaches."""
-        params = [p.text for p in define.params]
-        out: dict[str, list[tuple[str, str]]] = {p: [] for p in params}
-        for stmt, _ in a.walk(define):
-            if isinstance(stmt, a.Beh):
-                spec = behaviours.REGISTRY.get(stmt.behaviour.text)
-                for obj, role in zip(stmt.objects, spec.roles if spec else (), strict=False):
-                    if obj.text in out:
-                        out[obj.text].append((role, stmt.behaviour.text))
-            elif isinstance(stmt, a.Call) and stmt.name.text in self.defines and stmt.name.text not in seen:
-                inner = self.defines[stmt.name.text]
-                inner_roles = self._param_roles(inner, seen | {define.name.text})
-                for arg, formal in zip(stmt.args, inner.params, strict=False):
-                    if arg.text in out:
-                        out[arg.text] += inner_roles.get(formal.text, [])
-        return out
-
     def _arm(self, name: a.Name, params: set[str], spec: BehaviourSpec | None = None, what: str = "") -> None:
         scene = self.scene
         if scene is None or not name.text or name.text in params:
@@ -248,6 +241,8 @@ class _Checker:
             for obj, role in zip(beh.objects, spec.roles, strict=False):
                 if obj.text not in params:  # a parameter's role is checked where the define is called
                     self._role(obj, role, f"`{name}`")
+        if spec is not None and not any(o.text in params for o in beh.objects):  # else checked at each call
+            self._data(spec, beh.objects, self._call_span(beh))
         if beh.arm is not None:
             self._arm(beh.arm, params, spec)
         if spec is not None and self.scene is not None and spec.hands > len(self.scene.arms):
@@ -279,8 +274,9 @@ class _Checker:
                     hint = f"`{name}` is a task; tasks cannot be called, make it a `define`"
                 known = f"; the defines are {_listing(list(self.defines))}" if self.defines else ""
                 self.report("E020", call.name.span, f"unknown define `{name}`{known}", hint)
-            for arg in call.args:
-                self._any_name(arg, params)
+            if not self.repaired_after(call.name):  # else the "call" is an artefact of a repair (`5 s, retry=2`)
+                for arg in call.args:
+                    self._any_name(arg, params)
             return
         if id(call) in self.info.recursive:
             cycle = " -> ".join(self.info.recursive[id(call)])
@@ -292,7 +288,7 @@ class _Checker:
                         f" ({', '.join(wanted)}), got {len(call.args)}")
         names = [p.text for p in define.params]
         if id(call) not in self.info.recursive and len(set(names)) == len(names):
-            uses = self._param_roles(define)
+            uses = self.info.uses.get(name, {})
             for arg, param in zip(call.args, define.params, strict=False):
                 for needed, used_by in dict.fromkeys(uses.get(param.text, [])):
                     self._role(arg, needed, f"`{used_by}`", f" (argument `{param.text}` of `{name}`)")
@@ -333,6 +329,8 @@ class _Checker:
                 self._unknown_option(option, spec, where)
                 continue
             problem = check_value(option, own)
+            if problem is not None and problem.code == "E032" and option.unit is None and self.repaired_next(option):
+                continue  # `5 s`: the parser reports the space, once (E001); the value lost its unit to the repair
             if problem is not None:
                 self.report(problem.code, option.span, problem.message, problem.hint)
             elif own.kind == "arm" and isinstance(option.value, str):
@@ -358,6 +356,104 @@ class _Checker:
                 self.report("E041", call.span, f"nesting too deep: expanding `{call.name.text}` here reaches level "
                             f"{depth + height}, the limit is {MAX_DEPTH}",
                             "flatten the define or call it from a shallower place")
+
+
+    def _expanded_size(self, task: a.Task) -> bool:
+        """E044 when ``task`` would expand to more than MAX_EXPANDED_NODES statements, at its biggest call;
+        whether it is within the limit."""
+        total = expanded_size(task, self.info)
+        if total <= MAX_EXPANDED_NODES:
+            return True
+        calls = [c for c, _ in calls_in(task) if id(c) not in self.info.recursive and c.name.text in self.info.sizes]
+        if not calls:
+            return True  # a task this big without calls is just a big file; nothing to expand
+        call = max(calls, key=lambda c: self.info.sizes[c.name.text])  # the first of the biggest
+        chain = largest_chain(call, self.info, self.defines)
+        shown = " -> ".join(chain) if len(chain) <= 8 else " -> ".join([*chain[:4], "...", *chain[-3:]])
+        size = self.info.sizes[call.name.text]
+        grows = _count(size)
+        self.report("E044", call.span, f"task `{task.name.text}` would expand to {_count(total)} statements, more "
+                    f"than the limit of {MAX_EXPANDED_NODES:,}: `{call.name.text}` expands to {grows} "
+                    f"({len(chain)} define{'s' if len(chain) != 1 else ''}: {shown})",
+                    "a define that calls another several times multiplies its size at every level; "
+                    "call fewer times, or split the task")
+        return False
+
+    def _call_span(self, beh: a.Beh) -> a.Span:
+        """``NAME(OBJECT, ...)`` of ``beh``, its closing parenthesis included."""
+        if not beh.objects:
+            return beh.behaviour.span
+        span = beh.behaviour.span.cover(beh.objects[-1].span)
+        source = self.program.source
+        close = source.find(")", span.end)
+        if close < 0 or source[span.end:close].strip():
+            return span
+        if self._index is None:
+            self._index = LineIndex(source)
+        return self._index.span(span.start, close + 1)
+
+    def _data(self, spec: BehaviourSpec, objects: tuple[a.Name, ...], span: a.Span, through: str = "") -> None:
+        """E060 when no manipulation set exists for ``spec`` on these (scene) objects: the file, or its secondary."""
+        scene = self.scene
+        if scene is None or not spec.min_objects <= len(objects) <= spec.max_objects:
+            return
+        for obj, role in zip(objects, spec.roles, strict=False):
+            if obj.text not in scene.objects or (scene.roles and role not in scene.roles.get(obj.text, ())):
+                return  # E011 or E018 says what is wrong
+        name, primary = spec.name, objects[0].text
+        call = f"{name}({', '.join(o.text for o in objects)})"
+        entry = sets_index.set_entry(primary, name)
+        if entry is None:
+            having = [o for o in scene.objects if sets_index.set_entry(o, name) is not None]
+            hint = (f"the objects of scene `{scene.name}` with a `{name}` set: {_listing(having)}" if having
+                    else f"no object of scene `{scene.name}` has a `{name}` set")
+            own = sorted(p.stem for p in (sets_index.sets_root() / primary).glob("*.json"))
+            if own:
+                hint += f"; `{primary}` has sets for {_listing(own)}"
+            self.report("E060", span if not through else objects[0].span,
+                        f"no manipulation set for `{call}`{through}: {sets_index.set_path(primary, name)} does not exist",
+                        hint + " (sets are made by tools/gen_manipulation_sets.py)")
+            return
+        if len(objects) < 2 or entry.has(objects[1].text):
+            return
+        secondary, role = objects[1].text, spec.roles[1] if len(spec.roles) > 1 else "secondary"
+        known = sorted(entry.secondaries or ())
+        others = [o for o in scene.objects if o != primary and (e := sets_index.set_entry(o, name)) is not None and e.has(secondary)]
+        hint = f"`{primary}`'s `{name}` set has the {role}{'s' if len(known) != 1 else ''} {_listing(known)}"
+        if others:
+            hint += f"; the objects of scene `{scene.name}` with a `{name}` set for `{secondary}`: {_listing(others)}"
+        self.report("E060", span if not through else objects[1].span,
+                    f"no manipulation set for `{call}`{through}: {entry.path} has no {role} `{secondary}`", hint)
+
+    def _data_through_calls(self, task: a.Task) -> None:
+        """E060 for the ``beh`` inside defines whose objects are parameters, once per distinct set of arguments."""
+        if self.scene is None:
+            return
+        work: list[tuple[a.Call, dict[str, a.Name]]] = [(c, {}) for c, _ in calls_in(task)]
+        seen: set[tuple[str, tuple[tuple[str, int], ...]]] = set()
+        while work:
+            call, env = work.pop()
+            define = self.defines.get(call.name.text)
+            if define is None or id(call) in self.info.recursive or len(call.args) != len(define.params):
+                continue
+            args = tuple(env.get(arg.text, arg) for arg in call.args)
+            key = (define.name.text, tuple((arg.text, arg.span.start) for arg in args))
+            if key in seen:
+                continue
+            seen.add(key)
+            inner = {p.text: arg for p, arg in zip(define.params, args, strict=True)}
+            label = f" (through `{define.name.text}({', '.join(arg.text for arg in args)})`)"
+            for stmt, _ in a.walk(define):
+                if isinstance(stmt, a.Call):
+                    work.append((stmt, inner))
+                elif isinstance(stmt, a.Beh) and any(o.text in inner for o in stmt.objects):
+                    spec = behaviours.REGISTRY.get(stmt.behaviour.text)
+                    if spec is not None:
+                        self._data(spec, tuple(inner.get(o.text, o) for o in stmt.objects), stmt.span, label)
+
+
+def _count(n: int) -> str:
+    return f"{n:,}" if n < 10**18 else "more than 10^18"
 
 
 def _scene(program: a.Program) -> tuple[SceneDeclaration | None, list[Diagnostic]]:

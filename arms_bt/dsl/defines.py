@@ -2,7 +2,8 @@
 
 The call graph, the calls that recurse (directly or through other defines),
 the role of each parameter (it stands for an object, an arm, or is passed on
-unused) and the number of levels each define adds when it is expanded.
+unused), the number of levels each define adds when it is expanded and the
+number of nodes it expands to (counted bottom-up, never by expanding).
 """
 
 from __future__ import annotations
@@ -15,9 +16,15 @@ from typing import Literal
 from arms_bt.dsl.ast import Beh, Call, Define, Span, Task, walk
 from arms_bt.manipulation import behaviours
 
-__all__ = ["Conflict", "DefineInfo", "Role", "analyse_defines", "calls_in"]
+__all__ = ["MAX_EXPANDED_NODES", "Conflict", "DefineInfo", "Role", "analyse_defines", "calls_in", "expanded_size",
+           "largest_chain"]
 
 Role = Literal["object", "arm"]
+
+MAX_EXPANDED_NODES = 100_000
+"""The most statements a task may have once every call is expanded (error E044 beyond)."""
+
+_SIZE_CAP = 10**18  # sizes saturate here: a hostile file may double forty or four thousand times
 
 
 @dataclass(frozen=True)
@@ -40,6 +47,12 @@ class DefineInfo:
     heights: dict[str, int] = field(default_factory=dict)
     """Levels of nesting that expanding each define adds (its body counts as one)."""
     conflicts: list[Conflict] = field(default_factory=list)
+    sizes: dict[str, int] = field(default_factory=dict)
+    """Statements each define's body expands to (a call inside counts as one, plus its define's size);
+    saturates at 10**18."""
+    uses: dict[str, dict[str, list[tuple[str, str]]]] = field(default_factory=dict)
+    """For each define, each parameter's (role, behaviour) of every ``beh`` it reaches, here or through the
+    defines it calls (recursive calls left out), without repeats."""
 
 
 def calls_in(owner: Task | Define) -> list[tuple[Call, int]]:
@@ -130,7 +143,52 @@ def analyse_defines(defines: Mapping[str, Define]) -> DefineInfo:
                 extra = info.heights.get(stmt.name.text, 0)
             height = max(height, depth + extra)
         info.heights[name] = height
+    for name in order:
+        info.sizes[name] = expanded_size(defines[name], info)
+        info.uses[name] = _reached_uses(defines[name], info, defines)
     return info
+
+
+def expanded_size(owner: Task | Define, info: DefineInfo) -> int:
+    """Statements under ``owner`` once every call is expanded (recursive and unknown calls count as one)."""
+    total = 0
+    for stmt, _ in walk(owner):
+        total += 1
+        if isinstance(stmt, Call) and id(stmt) not in info.recursive:
+            total += info.sizes.get(stmt.name.text, 0)
+    return min(total, _SIZE_CAP)
+
+
+def largest_chain(call: Call, info: DefineInfo, defines: Mapping[str, Define]) -> list[str]:
+    """The defines from ``call``'s inwards, each time into the call that expands to the most (for messages)."""
+    chain = [call.name.text]
+    while len(chain) <= len(defines):
+        define = defines.get(chain[-1])
+        calls = [c for c, _ in calls_in(define)] if define is not None else []
+        calls = [c for c in calls if id(c) not in info.recursive and c.name.text in info.sizes]
+        if not calls:
+            break
+        chain.append(max(calls, key=lambda c: info.sizes[c.name.text]).name.text)
+    return chain
+
+
+def _reached_uses(
+    define: Define, info: DefineInfo, defines: Mapping[str, Define]
+) -> dict[str, list[tuple[str, str]]]:
+    out: dict[str, dict[tuple[str, str], None]] = {p.text: {} for p in define.params}
+    for stmt, _ in walk(define):
+        if isinstance(stmt, Beh):
+            spec = behaviours.REGISTRY.get(stmt.behaviour.text)
+            for obj, role in zip(stmt.objects, spec.roles if spec else (), strict=False):
+                if obj.text in out:
+                    out[obj.text][(role, stmt.behaviour.text)] = None
+        elif isinstance(stmt, Call) and id(stmt) not in info.recursive and stmt.name.text in info.uses:
+            inner = defines[stmt.name.text]
+            inner_uses = info.uses[stmt.name.text]
+            for arg, formal in zip(stmt.args, inner.params, strict=False):
+                if arg.text in out:
+                    out[arg.text].update(dict.fromkeys(inner_uses.get(formal.text, [])))
+    return {p: list(u) for p, u in out.items()}
 
 
 def _use(

@@ -59,7 +59,9 @@ CODES: dict[str, str] = {
     "E041": "nesting too deep",
     "E042": "`route` outside `choose`",
     "E043": "duplicate route name",
+    "E044": "a task that would expand to too many statements",
     "E050": "file is not UTF-8",
+    "E060": "no manipulation set for the behaviour on these objects",
     "W001": "file has no task",
 }
 """Every diagnostic code with a short title; ``dsl/README.md`` documents each one."""

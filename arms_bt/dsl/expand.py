@@ -11,6 +11,7 @@ from collections.abc import Mapping
 
 from arms_bt.dsl import ast as a
 from arms_bt.dsl.braces import MAX_DEPTH
+from arms_bt.dsl.defines import MAX_EXPANDED_NODES, analyse_defines, expanded_size
 from arms_bt.errors import InputError, InternalError
 
 __all__ = ["effective_options", "expand_task", "task_names"]
@@ -28,7 +29,9 @@ def expand_task(program: a.Program, task_name: str) -> a.Task:
     Parameters are replaced by the arguments' :class:`Name` values, which keep
     the spans where the arguments were written. Raises :class:`InputError`
     for an unknown task or define, :class:`InternalError` on recursion or
-    nesting deeper than :data:`MAX_DEPTH` (which the checker rejects first).
+    nesting deeper than :data:`MAX_DEPTH` (which the checker rejects first), and :class:`InputError`,
+    before expanding anything, for a task that would grow past :data:`MAX_EXPANDED_NODES` statements
+    (the checker's E044).
     """
     task = program.task(task_name)
     if task is None:
@@ -42,6 +45,10 @@ def expand_task(program: a.Program, task_name: str) -> a.Task:
         deepest = max((depth for _, depth in a.walk(owner)), default=0)
         if deepest > MAX_DEPTH:
             raise InternalError(f"{owner.name.text} nests {deepest} levels; the checker should have refused it")
+    size = expanded_size(task, analyse_defines(defines))
+    if size > MAX_EXPANDED_NODES:
+        raise InputError(f"{program.path}: task `{task_name}` would expand to {size:,} statements; "
+                         f"the limit is {MAX_EXPANDED_NODES:,} (see `arms-bt check`, E044)")
     body = _Expander(program, defines).body(task.body, {}, (), 1)
     return a.Task(task.name, body, task.span)
 

@@ -7,7 +7,17 @@ from dataclasses import dataclass
 from arms_bt.dsl.ast import DURATION_UNITS, LENGTH_UNITS, Option
 from arms_bt.manipulation.behaviours import NODE_OPTIONS, OptionSpec
 
-__all__ = ["Problem", "check_value", "node_option"]
+__all__ = ["MAXIMA", "Problem", "check_value", "node_option"]
+
+MAXIMA: dict[str, float] = {
+    "max_candidates": 100_000,  # no shipped set has more than a few hundred members
+    "retry": 100,
+    "timeout": 3600.0,  # [s] one hour of planning for one node
+    "tolerance": 1.0,  # [m] a drift of a metre is no longer a drift
+}
+"""The largest value of each numeric option (durations in seconds, lengths in metres); E035 beyond.
+
+Kept here, by option key, until :class:`OptionSpec` has a ``maximum`` of its own."""
 
 _UNIT_KIND = {**{u: "duration" for u in DURATION_UNITS}, **{u: "length" for u in LENGTH_UNITS}}
 _EXAMPLE = {"duration": "`5s` or `500ms`", "length": "`1cm`, `5mm` or `0.01m`"}
@@ -41,14 +51,25 @@ def _number(option: Option, spec: OptionSpec, whole: bool) -> Problem | None:
     return _minimum(option, spec, option.value)
 
 
+def _shown(spec: OptionSpec, bound: float) -> str:
+    if spec.kind == "duration":
+        return f"{bound * 1e3:g}ms" if bound < 1 else f"{bound:g}s"
+    if spec.kind == "length":
+        return f"{bound:g}m"
+    return f"{bound:,.0f}" if float(bound).is_integer() else f"{bound:g}"
+
+
+def _raw(option: Option) -> str:
+    return option.raw if len(option.raw) <= 40 else f"{option.raw[:20]}...{option.raw[-8:]}"
+
+
 def _minimum(option: Option, spec: OptionSpec, value: float) -> Problem | None:
+    """E035 when ``value`` is below the spec's minimum or above the option's entry in :data:`MAXIMA`."""
     if spec.minimum is not None and value < spec.minimum:
-        shown = f"{spec.minimum:g}"
-        if spec.kind == "duration":
-            shown = f"{spec.minimum * 1e3:g}ms" if spec.minimum < 1 else f"{spec.minimum:g}s"
-        elif spec.kind == "length":
-            shown = f"{spec.minimum:g}m"
-        return Problem("E035", f"`{spec.key}` must be at least {shown}, got `{option.raw}`")
+        return Problem("E035", f"`{spec.key}` must be at least {_shown(spec, spec.minimum)}, got `{_raw(option)}`")
+    maximum = MAXIMA.get(spec.key)
+    if maximum is not None and value > maximum:
+        return Problem("E035", f"`{spec.key}` must be at most {_shown(spec, maximum)}, got `{_raw(option)}`")
     return None
 
 
@@ -66,9 +87,13 @@ def _quantity(option: Option, spec: OptionSpec) -> Problem | None:
     if unit_kind != kind:
         return Problem("E032", f"`{option.unit}` is a {unit_kind} unit, but `{key}` takes a {kind} ({_UNITS[kind]})",
                        f"for example {_EXAMPLE[kind]}")
-    normalized = option.normalized
-    assert isinstance(normalized, (int, float))
-    return _minimum(option, spec, float(normalized))
+    try:
+        normalized = option.normalized
+        assert isinstance(normalized, (int, float))
+        value = float(normalized)
+    except OverflowError:  # a whole number of hundreds of digits times a unit's factor
+        value = float("inf")
+    return _minimum(option, spec, value)
 
 
 def check_value(option: Option, spec: OptionSpec) -> Problem | None:

@@ -126,8 +126,15 @@ def _split_number(raw: str) -> tuple[int | float, str | None]:
     while end < len(raw) and (raw[end].isdigit() or raw[end] in "+-."):
         end += 1
     number, unit = raw[:end], raw[end:] or None
-    value: int | float = float(number) if "." in number else int(number)
-    return value, unit
+    if "." in number:
+        return float(number), unit  # inf when it has hundreds of digits: the checker's maximum catches it
+    digits = number.lstrip("+-")
+    if len(digits) > _MAX_DIGITS:  # int() refuses over 4,300 digits; any such number is past every maximum
+        return (-1 if number.startswith("-") else 1) * 10**_MAX_DIGITS, unit
+    return int(number), unit
+
+
+_MAX_DIGITS = 4000
 
 
 class _Block(NamedTuple):

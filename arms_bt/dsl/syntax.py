@@ -164,10 +164,10 @@ def describe_error(parse: _Parse, ip: InteractiveParser, token: Token, expected:
     if len(history) >= 3 and [t.type for t in history[-3:-1]] == ["NUMBER", "NAME"] and "LPAR" in accepted:
         number, unit = history[-3], history[-2]
         if number.end_pos is not None and unit.start_pos is not None:
-            start, end = number.end_pos, unit.end_pos or unit.start_pos
-            parse.repairs.append(unit.start_pos)
-            message = f"unexpected space between `{number}` and its unit `{unit}`"
-            hint = f"write the unit right after the number: `{number}{unit}`"
+            start, end = number.start_pos or number.end_pos, unit.end_pos or unit.start_pos
+            parse.repairs.append(unit.start_pos)  # the checker leaves the value (now without its unit) alone
+            message = f"a space between `{number}` and its unit `{unit}`: a unit is part of the value"
+            hint = f"write `{number}{unit}`, without a space"
     if token.type == "LBRACE" and "LPAR" in accepted and where == " after the define's name":
         hint = "a define lists its parameters in parentheses: `define NAME(PARAM, ...) {`"
     return Diagnostic(parse.path, parse.index.span(start, end), "error", "E001", message, hint)

@@ -2,11 +2,13 @@
 
 A beh plans one arm; the other arm is part of the world where it last
 stopped (an arm that just placed something stays above it after its
-retreat). When no candidate of the beh's manipulation set survives and some
-were rejected for touching the other arm, and that arm holds nothing and is
-not at its rest pose already, the other arm's path to its rest pose is
-planned (OMPL, the acting arm still) and the set is generated again in the
-world where it rests. Each member found so carries the idle arm's move
+retreat). Where some candidates of the beh's manipulation set were rejected
+for touching the other arm, and that arm holds nothing and is not at its rest
+pose already, the other arm's path to its rest pose is planned (OMPL, the
+acting arm still) and the set is generated again in the world where it rests:
+at once when no candidate survived, else once the survivors are exhausted
+(each failed to plan, or a later linked member failed from it), and then only
+for the candidates that the arm blocked. Each member found so carries the idle arm's move
 (``Member.idle``): PLAN ARM TO POSE plans in the world after it, MOVE ARM
 USING PLAN performs it first (simulated on W_model, tracked in MuJoCo), so
 verification predicts, and execution does, the same. An idle arm that does
@@ -18,6 +20,7 @@ where declared, else the scene's home pose.
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import replace
 
 import numpy as np
@@ -32,7 +35,7 @@ from arms_bt.planning.timing import TimingError, time_path
 from arms_bt.reasons import Reason
 from arms_bt.world.state import WorldState
 
-__all__ = ["IdleMove", "after_idle_move", "blocking_arm", "clear_idle_arm", "rest_pose", "with_idle_move"]
+__all__ = ["after_idle_move", "blocked_by_idle_arm", "blocking_arm", "clear_idle_arm", "only", "rest_pose", "with_idle_move"]
 
 AT_REST = 1e-3  # [rad] an arm this close to its rest pose is at rest
 
@@ -47,18 +50,33 @@ def rest_pose(ctx: PlanningContext, arm: str) -> NDArray[np.float64]:
     return np.asarray(ctx.scene.home, dtype=float)
 
 
-def blocking_arm(ctx: PlanningContext, world: WorldState, arm: str, result: ManipulationSetResult) -> str | None:
-    """The other arm, if the set came out empty with candidates rejected for touching it and moving it could help."""
-    if result.members:
-        return None
+def blocked_by_idle_arm(ctx: PlanningContext, world: WorldState, arm: str,
+                        result: ManipulationSetResult) -> tuple[str, frozenset[str]] | None:
+    """The other arm and the candidates rejected for touching it, where moving it to its rest pose could help (it
+    holds nothing and is not at rest already); None if no candidate was blocked so."""
     for other in ctx.scene.arms:
         if other == arm or world.grasp_of(other) is not None:
             continue
         if float(np.max(np.abs(world.arms[other] - rest_pose(ctx, other)))) <= AT_REST:
             continue
-        if any(t.outcome.reason is Reason.IN_COLLISION and f"the {other} arm" in t.outcome.detail for t in result.rejected):
-            return other
+        ids = frozenset(t.candidate for t in result.rejected
+                        if t.outcome.reason is Reason.IN_COLLISION and f"the {other} arm" in t.outcome.detail)
+        if ids:
+            return other, ids
     return None
+
+
+def blocking_arm(ctx: PlanningContext, world: WorldState, arm: str, result: ManipulationSetResult) -> str | None:
+    """The other arm, if the set came out empty with candidates rejected for touching it and moving it could help."""
+    found = None if result.members else blocked_by_idle_arm(ctx, world, arm, result)
+    return found[0] if found is not None else None
+
+
+def only(result: ManipulationSetResult, ids: frozenset[str]) -> ManipulationSetResult:
+    """The part of a set that concerns the candidates ``ids``: their members, their rejections and counts."""
+    rejected = tuple(t for t in result.rejected if t.candidate in ids)
+    return replace(result, members=tuple(m for m in result.members if m.id in ids), rejected=rejected,
+                   counts=Counter(t.outcome for t in rejected), left_out=0)
 
 
 def clear_idle_arm(ctx: PlanningContext, world: WorldState, idle: str, budget: Budget) -> tuple[WorldState, IdleMove] | None:

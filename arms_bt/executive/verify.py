@@ -26,7 +26,7 @@ import py_trees
 
 from arms_bt.errors import Unsupported
 from arms_bt.executive.atomic import generate_manipulation_set, move_arm_using_plan, move_for_behavior, plan_arm_to_pose, run_to_end, stay
-from arms_bt.executive.idle_arm import after_idle_move, blocking_arm, clear_idle_arm, with_idle_move
+from arms_bt.executive.idle_arm import after_idle_move, blocked_by_idle_arm, blocking_arm, clear_idle_arm, only, with_idle_move
 from arms_bt.executive.plan import BehStep, Failure, ManipulationSetResult, Plan, RouteOutcome, Tried
 from arms_bt.executive.tree import BehSeq, ChooseNode, LinkedSeq
 from arms_bt.executive.worlds import ModelWorld
@@ -136,31 +136,45 @@ class Verifier:
                 t0 = time.perf_counter()
                 call = beh.call(arm)
                 result = generate_manipulation_set(self.ctx, world, behaviour, call, budget, opts.max_candidates)
+                blocked = blocked_by_idle_arm(self.ctx, world, arm, result) if result.members else None
                 result = self._idle_arm_away(world, behaviour, beh, call, budget, result)
                 left_out = max(left_out, result.left_out)
-                counts.update(result.counts)
-                tried.extend(result.rejected)
-                for member in result.members:
-                    planned = (plan_arm_to_pose(self.ctx, after_idle_move(self.ctx, world, member), member, budget)
-                               if behaviour.plans_approach(world, call) else stay(world, member))
-                    if planned.rejection is not None or planned.trajectory is None or planned.waypoints is None:
-                        why = planned.rejection or Rejection(Reason.NO_PATH)
-                        counts[why] += 1
-                        tried.append(Tried(member.id, arm, member.poses.pre, why))
-                        if why.reason in (Reason.BUDGET, Reason.WALL_GUARD):
-                            break
-                        continue
-                    tried.append(Tried(member.id, arm, member.poses.pre, Rejection(Reason.PLANNED)))
-                    model = ModelWorld(self.ctx, world)
-                    run_to_end(move_arm_using_plan(model, arm, planned.trajectory, idle=member.idle))
-                    run_to_end(move_for_behavior(model, behaviour, call, member))
-                    yielded += 1
-                    self.work.update(Counter(budget.tally()) - accounted)
-                    accounted = Counter(budget.tally())
-                    yield BehStep(beh.node_id, beh.behaviour, call, member, planned.waypoints,
-                                  planned.trajectory, time.perf_counter() - t0, world, model.world, budget.spent)
-                    counts[Rejection(Reason.LATER_MEMBER_FAILED)] += 1  # resumed: what followed from it failed
-                    t0 = time.perf_counter()
+                passes: list[ManipulationSetResult] = [result]
+                while passes:
+                    current = passes.pop(0)
+                    counts.update(current.counts)
+                    tried.extend(current.rejected)
+                    for member in current.members:
+                        planned = (plan_arm_to_pose(self.ctx, after_idle_move(self.ctx, world, member), member, budget)
+                                   if behaviour.plans_approach(world, call) else stay(world, member))
+                        if planned.rejection is not None or planned.trajectory is None or planned.waypoints is None:
+                            why = planned.rejection or Rejection(Reason.NO_PATH)
+                            counts[why] += 1
+                            tried.append(Tried(member.id, arm, member.poses.pre, why))
+                            if why.reason in (Reason.BUDGET, Reason.WALL_GUARD):
+                                break
+                            continue
+                        tried.append(Tried(member.id, arm, member.poses.pre, Rejection(Reason.PLANNED)))
+                        model = ModelWorld(self.ctx, world)
+                        run_to_end(move_arm_using_plan(model, arm, planned.trajectory, idle=member.idle))
+                        run_to_end(move_for_behavior(model, behaviour, call, member))
+                        yielded += 1
+                        self.work.update(Counter(budget.tally()) - accounted)
+                        accounted = Counter(budget.tally())
+                        yield BehStep(beh.node_id, beh.behaviour, call, member, planned.waypoints,
+                                      planned.trajectory, time.perf_counter() - t0, world, model.world, budget.spent)
+                        counts[Rejection(Reason.LATER_MEMBER_FAILED)] += 1  # resumed: what followed from it failed
+                        t0 = time.perf_counter()
+                    if blocked is not None and not (budget.exhausted or budget.guard_fired):
+                        # the survivors are spent: the candidates that the idle arm alone blocked, with it moved away
+                        again = self._idle_arm_again(world, behaviour, call, budget, blocked, opts.max_candidates)
+                        blocked = None
+                        if again is not None:  # each retried candidate counts once, by its new outcome
+                            retried = {m.id for m in again.members} | {t.candidate for t in again.rejected}
+                            counts.subtract(t.outcome for t in result.rejected if t.candidate in retried)
+                            for gone in [k for k, n in counts.items() if n <= 0]:
+                                del counts[gone]
+                            passes.append(again)
                 if budget.exhausted or budget.guard_fired:
                     break
         except Unsupported as exc:
@@ -178,6 +192,17 @@ class Verifier:
             return result
         retry = generate_manipulation_set(self.ctx, cleared[0], behaviour, call, budget, beh.options.max_candidates)
         return with_idle_move(retry, cleared[1]) if retry.members else result
+
+    def _idle_arm_again(self, world: WorldState, behaviour: Behaviour, call: Call, budget: Budget,
+                        blocked: tuple[str, frozenset[str]], max_candidates: int | None) -> ManipulationSetResult | None:
+        """The candidates that the idle arm blocked (``blocked``: the arm and their ids), generated again with that arm
+        moved to its rest pose first; None where no path takes it there."""
+        idle, ids = blocked
+        cleared = clear_idle_arm(self.ctx, world, idle, budget)
+        if cleared is None:
+            return None
+        again = generate_manipulation_set(self.ctx, cleared[0], behaviour, call, budget, max_candidates)
+        return with_idle_move(only(again, ids), cleared[1])
 
     def _fail(self, failure: Failure) -> None:
         self.failures.pop(failure.node, None)  # re-inserted: the last node to fail comes last

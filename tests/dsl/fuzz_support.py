@@ -84,7 +84,7 @@ def assert_located(source: str, diagnostics: tuple) -> None:  # type: ignore[typ
 
 # --- generated programs with names of the right role ------------------------------------------------------------
 
-_GRASPS = ("power_grasp", "pinch_grasp")  # tabletop has no tool: tool_use_grasp and remove_nut cannot be valid there
+_GRASPS = ("power_grasp",)  # tabletop has no tool (tool_use_grasp, remove_nut) and no pinch_grasp set for the block (E060)
 _TWO = ("place",)
 _MOVABLE = ("block",)
 _SURFACES = ("tray", "table")

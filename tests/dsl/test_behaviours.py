@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import types
+from pathlib import Path
 
 import pytest
 from dsl_support import HEAD, codes
 
+from arms_bt.dsl import sets_index
 from arms_bt.manipulation import behaviours
 from arms_bt.manipulation.behaviours import NODE_OPTIONS, REGISTRY, BehaviourSpec, OptionSpec, get
 
@@ -55,18 +57,24 @@ def test_every_behaviour_checks_with_its_object_count(name: str) -> None:
     objects = ", ".join(PLAYERS[scene][r] for r in spec.roles)
     required = [o for o in spec.options if o.required]
     extra = " with " + ", ".join(f"{o.key}={SAMPLE[o.kind]}" for o in required) if required else ""
-    assert codes(head + f"task t {{ beh {name}({objects}) arm left{extra} }}\n") == []
+    found = codes(head + f"task t {{ beh {name}({objects}) arm left{extra} }}\n")
+    assert [c for c in found if c[0] != "E060"] == []  # whether these objects have its data: test_data_check.py
     too_many = objects + ", table" * (spec.max_objects + 1 - spec.min_objects)
     assert [c for c, _, _ in codes(head + f"task t {{ beh {name}({too_many}) arm left{extra} }}\n")] == ["E014"]
 
 
-def test_a_new_behaviour_is_checked_from_the_registry_alone(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_new_behaviour_is_checked_from_the_registry_alone(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     spec = BehaviourSpec(
         "wipe", 1, 2, ("left",),
         options=(OptionSpec("strokes", "int", "how many", minimum=1), OptionSpec("press", "length", "depth")),
     )
     registry = types.MappingProxyType({**REGISTRY, "wipe": spec})
     monkeypatch.setattr(behaviours, "REGISTRY", registry)
+    assert codes(HEAD + "task t { beh wipe(table) arm left }\n") == [("E060", 2, 14)]  # the module, but no data yet
+    (tmp_path / "table").mkdir()
+    (tmp_path / "table" / "wipe.json").write_text('{"candidates": []}')
+    shipped = sets_index.set_entry
+    monkeypatch.setattr(sets_index, "set_entry", lambda o, b, root=None: shipped(o, b, tmp_path if b == "wipe" else root))
     assert codes(HEAD + "task t { beh wipe(table) arm left with strokes=3, press=2mm }\n") == []
     assert codes(HEAD + "task t { beh wipe(table, tray) }\n") == []
     assert codes(HEAD + "task t { beh wipe(table) arm right with strokes=0, press=2 }\n") == [

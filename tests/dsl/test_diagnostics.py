@@ -25,7 +25,7 @@ TABLE: list[tuple[str, str, list[tuple[str, int, int]]]] = [
      [("E002", 3, 9)]),
     ("stray brace", T + "    estimate\n}\n}\n", [("E003", 5, 1)]),
     ("stray brace then typo", T + "    estimate\n}\n}\ntaks u { estimate }\n", [("E003", 5, 1), ("E001", 6, 1)]),
-    ("unit after a space", T + "    beh power_grasp(block) with timeout=5 s\n}\n", [("E032", 3, 33), ("E001", 3, 42)]),
+    ("unit after a space", T + "    beh power_grasp(block) with timeout=5 s\n}\n", [("E001", 3, 41)]),  # one mistake, one error
     ("arm after with", HEAD + "task t { beh power_grasp(block) with timeout=5s arm right }\n", [("E001", 2, 49)]),
     ("semicolon", HEAD + "task t { estimate; estimate }\n", [("E001", 2, 18)]),
     ("unterminated string", HEAD + 'task t { beh power_grasp("block) }\n', [("E001", 2, 26)]),
@@ -95,6 +95,19 @@ TABLE: list[tuple[str, str, list[tuple[str, int, int]]]] = [
     ("handover to itself", HEAD + "task t { beh handover(block) arm left with to=left }\n", [("E017", 2, 44)]),
     ("out of range", HEAD + "task t { estimate with max_candidates=0, retry=-1, timeout=0s }\n",
      [("E035", 2, 24), ("E035", 2, 42), ("E035", 2, 52)]),
+    ("length unit after a space", HEAD + "task t {\n    estimate with tolerance=1 cm\n    estimate\n}\n",
+     [("E001", 3, 29)]),
+    ("space before the unit, then another option", HEAD + "task t { estimate with timeout=5 s, retry=2 }\n",
+     [("E001", 2, 32)]),
+    ("space before the unit at the end of a task", HEAD + "task t { estimate with tolerance=5 mm }\n", [("E001", 2, 34)]),
+    ("at the maxima", HEAD + "task t { estimate with retry=100, max_candidates=100000, timeout=3600s, tolerance=1m }\n",
+     []),
+    ("above the maxima", HEAD + "task t { estimate with retry=101, max_candidates=100001, timeout=3601s, tolerance=101cm }\n",
+     [("E035", 2, 24), ("E035", 2, 35), ("E035", 2, 58), ("E035", 2, 73)]),
+    ("a huge retry", HEAD + "task t { estimate with retry=99999999999999999999 }\n", [("E035", 2, 24)]),
+    ("a number of 5,000 digits", HEAD + f"task t {{ estimate with retry={'9' * 5000}, tolerance={'9' * 5000}cm }}\n",
+     [("E035", 2, 24), ("E035", 2, 5032)]),
+    ("a huge decimal", HEAD + f"task t {{ estimate with timeout={'9' * 400}.5ms }}\n", [("E035", 2, 24)]),
     ("bad values do not hide later errors", HEAD + "task t { estimate with retry=x\n beh powr_grasp(block) }\n",
      [("E031", 2, 24), ("E013", 3, 6)]),
     ("empty blocks", HEAD + "task t { seq { } choose { } }\ntask u { }\n",
@@ -157,6 +170,24 @@ def test_unclosed_brace_names_its_line() -> None:
     assert d.code == "E002" and "line 3" in d.message and "seq" in d.message
 
 
+def test_one_mistake_one_error_with_its_hint() -> None:
+    [d] = check(HEAD + "task t {\n    estimate with tolerance=1 cm\n}\n").diagnostics
+    assert (d.code, d.span.column, d.span.end_column) == ("E001", 29, 33)  # `1 cm`
+    assert d.message == "a space between `1` and its unit `cm`: a unit is part of the value"
+    assert d.hint == "write `1cm`, without a space"
+
+
+def test_maxima_are_stated() -> None:
+    [d] = check(HEAD + "task t { estimate with retry=99999999999999999999 }\n").diagnostics
+    assert d.message == "`retry` must be at most 100, got `99999999999999999999`"
+    [d] = check(HEAD + "task t { estimate with timeout=2h }\n").diagnostics
+    assert d.code == "E032"
+    [d] = check(HEAD + "task t { estimate with timeout=7200s }\n").diagnostics
+    assert d.message == "`timeout` must be at most 3600s, got `7200s`"
+    [d] = check(HEAD + f"task t {{ estimate with max_candidates={'9' * 5000} }}\n").diagnostics
+    assert d.message == "`max_candidates` must be at most 100,000, got `99999999999999999999...99999999`"
+
+
 def test_hints() -> None:
     def hint(source: str) -> str | None:
         return check(HEAD + source).diagnostics[0].hint
@@ -168,7 +199,7 @@ def test_hints() -> None:
     assert hint("task t { estimate with timout=1s }") == "did you mean `timeout`?"
     assert hint("task seq { estimate }") == "`seq` is a keyword and cannot be used as a name"
     assert hint("taks t { estimate }") == "did you mean `task`?"
-    assert hint("task t { estimate with timeout=5 s }") == "for example `5s` or `500ms`"
+    assert hint("task t { estimate with timeout=5 s }") == "write `5s`, without a space"
 
 
 def test_warnings_do_not_fail() -> None:

@@ -99,7 +99,8 @@ def test_nul_and_control_characters() -> None:
 
 # --- big and deep files all the way through: compile, render, tick ------------------------------------------------
 
-ONE_OBJECT = [f"beh {b}(block){arm}" for b in ("power_grasp", "pinch_grasp") for arm in ("", " arm left", " arm right")]
+# power_grasp twice over: tabletop's block has no pinch_grasp set (E060)
+ONE_OBJECT = [f"beh {b}(block){arm}" for b in ("power_grasp", "power_grasp") for arm in ("", " arm left", " arm right")]
 TWO_OBJECTS = [f"beh place(block, {s}){arm}" for s in ("tray", "table") for arm in ("", " arm left", " arm right")]
 BEHS = ONE_OBJECT + TWO_OBJECTS
 
