@@ -8,11 +8,11 @@ arms-bt report). The story itself is :func:`arms_bt.observe.story.story`; no phy
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
 from arms_bt.errors import InputError
+from arms_bt.observe.report import read_report_json
 from arms_bt.observe.story import check_shape, story
 from arms_bt.outcomes import ExitCode
 
@@ -38,18 +38,7 @@ def run(args: argparse.Namespace) -> int:
 
 def read_report(path: Path) -> dict[str, Any]:
     """The report at ``path``; InputError (one line) when it is missing, not JSON or not an arms-bt report."""
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the report: {exc.strerror or exc}") from exc
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{path}: not a JSON report: not UTF-8 text") from exc
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}:{exc.lineno}:{exc.colno}: not a JSON report: {exc.msg}") from exc
-    except RecursionError as exc:
-        raise InputError(f"{path}: not a JSON report: nested too deeply") from exc
+    data = read_report_json(path)
     try:
         return check_shape(data)
     except InputError as exc:

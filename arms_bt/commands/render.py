@@ -8,7 +8,6 @@ physics beyond what compiling a tree imports.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any
@@ -68,15 +67,9 @@ def run(args: argparse.Namespace) -> int:
 def load_report(path: Path) -> dict[str, Any]:
     """A report written by ``verify --report`` or ``run --report``; InputError when it cannot be one."""
     from arms_bt.observe.render import check_report
+    from arms_bt.observe.report import read_report_json
 
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read the report: {exc.strerror or exc}") from exc
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}:{exc.lineno}:{exc.colno}: not a JSON report: {exc.msg}") from exc
+    data = read_report_json(path)
     if not isinstance(data, dict):
         raise InputError(f"{path}: not a report: the JSON is not an object")
     try:

@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from arms_bt.errors import InputError
 from arms_bt.executive.plan import BehStep, Failure, Plan
 from arms_bt.observe.outputs import write_atomic
 from arms_bt.outcomes import RunPhase, RunStatus
@@ -97,3 +98,20 @@ def _both_arms(step: BehStep) -> dict[str, Any]:
     if len(paths) < 2:
         return {}
     return {"arms": list(paths), "motion_waypoints": max(len(p) for p in paths.values())}
+
+
+def read_report_json(path: Path) -> object:
+    """The parsed JSON of a report file (``verify --report``, ``run --report``), not yet checked for its shape;
+    InputError (one line) when the file cannot be read or is not JSON. ``render --report`` and ``explain`` read so."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the report: {exc.strerror or exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not a JSON report: not UTF-8 text") from exc
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{path}:{exc.lineno}:{exc.colno}: not a JSON report: {exc.msg}") from exc
+    except RecursionError as exc:
+        raise InputError(f"{path}: not a JSON report: nested too deeply") from exc
