@@ -53,11 +53,10 @@ def can_show_viewer() -> bool:
     return not sys.platform.startswith("linux") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def one_blas_thread(environ: os._Environ[str] | dict[str, str] | None = None) -> None:
-    """ONE_THREAD set in ``environ`` (default: this process's), each unless the caller set it; before NumPy loads."""
-    target = os.environ if environ is None else environ
+def one_blas_thread() -> None:
+    """ONE_THREAD in this process's environment, each unless the caller set it; to be called before NumPy loads."""
     for key, value in ONE_THREAD.items():
-        target.setdefault(key, value)
+        os.environ.setdefault(key, value)
 
 
 @contextlib.contextmanager

@@ -21,6 +21,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from arms_bt import settings  # noqa: E402
+
+settings.one_blas_thread()  # as the arms-bt entry does, before NumPy loads (importing arms_bt sets nothing)
+
 from arms_bt.errors import ArmsBtError  # noqa: E402
 from arms_bt.session import Request, Session  # noqa: E402
 
