@@ -48,10 +48,13 @@ class Request:
     perturb: tuple[Perturbation, ...] = ()  # changes to the world during execution (arms_bt/physics/perturb.py)
     monitor: bool = True  # watch every motion (lost grasp, unplanned contact, tracking) and stop it on a violation
     recovery: bool = True  # after a failure: clear the hand, re-enter the linked group whose fact was lost
+    scene: Path | None = None  # run the task in this scene file instead of the one its scene line names (--scene)
 
     def options(self, command: str) -> dict[str, object]:
         """The options that decide the outcome, as the report records them (so the job can be run again exactly)."""
         out: dict[str, object] = {"all_routes": self.all_routes}
+        if self.scene is not None:
+            out["scene"] = str(self.scene)
         if command == "run":
             out.update(perturb=[p.text for p in self.perturb], monitor=self.monitor, recovery=self.recovery)
         return out
@@ -74,7 +77,7 @@ class Session:
         self.sim: Simulation | None = None  # set by verify(); the CLI holds its arms on an interrupt
         self.executor: Executor | None = None
         self.perturber: Perturber | None = None
-        _, self.task, self.scene_path = load_task(request.path, request.task)
+        _, self.task, self.scene_path = load_task(request.path, request.task, request.scene)
         self.report.task = self.task.name.text
 
     def _phase(self, phase: RunPhase) -> None:

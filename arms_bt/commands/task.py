@@ -88,6 +88,9 @@ def add_parsers(sub: Any) -> None:
         s.add_argument("--report", type=Path, metavar="OUT.json", help="write the JSON report here")
         s.add_argument("--rerun", type=Path, metavar="OUT.rrd", help="write a rerun recording here")
         s.add_argument("--spawn", action="store_true", help="stream the recording to a live rerun viewer instead")
+        s.add_argument("--scene", metavar="NAME_OR_PATH",
+                       help="run the task in this scene instead of the one its file names (the same object, surface and "
+                            "arm names; a name is looked up as a scene line is, a path is relative to here)")
         s.add_argument("--all-routes", action="store_true",
                        help="verify every alternative of every choose, not only up to the first feasible one, "
                             "and report which are feasible from the current world")
@@ -105,10 +108,12 @@ def add_parsers(sub: Any) -> None:
 
 def request_of(args: argparse.Namespace) -> Request:
     """The session's request, built from a verify's or run's arguments in this one place."""
+    from arms_bt.scene.declaration import scene_argument
     from arms_bt.session import Request
 
+    scene = scene_argument(args.scene) if args.scene is not None else None
     verify = Request(args.file, args.task, args.seed, args.noise, args.report, args.rerun, args.spawn,
-                     all_routes=args.all_routes)
+                     all_routes=args.all_routes, scene=scene)
     if args.command == "verify":
         return verify
     return dataclasses.replace(verify, realtime=args.realtime, perturb=tuple(args.perturb), monitor=args.monitor == "on",

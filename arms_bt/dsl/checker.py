@@ -456,11 +456,11 @@ def _count(n: int) -> str:
     return f"{n:,}" if n < 10**18 else "more than 10^18"
 
 
-def _scene(program: a.Program) -> tuple[SceneDeclaration | None, list[Diagnostic]]:
+def _scene(program: a.Program, scene: Path | None = None) -> tuple[SceneDeclaration | None, list[Diagnostic]]:
     name = program.scene
     if name is None or not name.text:
         return None, []
-    path = find_scene(name.text, program.path)
+    path = find_scene(name.text, program.path) if scene is None else scene
     if path is None:
         dirs = search_dirs(name.text, program.path)
         known = sorted({p.stem for d in dirs if d.is_dir() for p in d.glob("*.xml")})
@@ -476,19 +476,20 @@ def _scene(program: a.Program) -> tuple[SceneDeclaration | None, list[Diagnostic
                                  "see dsl/README.md, section Scenes")]
 
 
-def check_program(program: a.Program, repairs: tuple[int, ...] = ()) -> CheckResult:
-    """Check a parsed program (its scene is looked up from ``program.path``)."""
-    scene, diags = _scene(program)
-    diags += _Checker(program, scene, repairs).run()
-    return CheckResult(program, scene, sort_diagnostics(diags), program.source)
+def check_program(program: a.Program, repairs: tuple[int, ...] = (), scene: Path | None = None) -> CheckResult:
+    """Check a parsed program (its scene is looked up from ``program.path``, unless ``scene`` names another file:
+    the task file run in another cell with the same object and surface names, ``--scene``)."""
+    scene_decl, diags = _scene(program, scene)
+    diags += _Checker(program, scene_decl, repairs).run()
+    return CheckResult(program, scene_decl, sort_diagnostics(diags), program.source)
 
 
-def check_source(source: str, path: Path | str = "<string>") -> CheckResult:
-    """Parse and check ``source`` as if read from ``path`` (which locates the scene)."""
+def check_source(source: str, path: Path | str = "<string>", scene: Path | None = None) -> CheckResult:
+    """Parse and check ``source`` as if read from ``path`` (which locates the scene, unless ``scene`` is given)."""
     parsed = parse_source(source, path)
     if parsed.program is None:
         return CheckResult(None, None, parsed.diagnostics, source)
-    checked = check_program(parsed.program, parsed.repairs)
+    checked = check_program(parsed.program, parsed.repairs, scene)
     diags = sort_diagnostics([*parsed.diagnostics, *checked.diagnostics])
     return CheckResult(checked.program, checked.scene, diags, source)
 
@@ -512,19 +513,20 @@ def decode_source(data: bytes, path: Path | str) -> tuple[str, Diagnostic | None
         return body.decode("utf-8", errors="backslashreplace"), diag  # bad bytes shown as \xNN
 
 
-def check_bytes(data: bytes, path: Path | str = "<string>") -> CheckResult:
+def check_bytes(data: bytes, path: Path | str = "<string>", scene: Path | None = None) -> CheckResult:
     """Check the raw bytes of a task file as if read from ``path``; non-UTF-8 bytes are an E050 diagnostic."""
     source, bad = decode_source(data, path)
     if bad is not None:
         return CheckResult(None, None, (bad,), source)
-    return check_source(source, path)
+    return check_source(source, path, scene)
 
 
 MAX_FILE_BYTES = 10 * 1024 * 1024  # a task file larger than this is refused before it is read
 
 
-def check_file(path: Path | str) -> CheckResult:
-    """Read ``path`` and check it; an unreadable or non-UTF-8 file is a diagnostic too, a file over 10 MiB an InputError."""
+def check_file(path: Path | str, scene: Path | None = None) -> CheckResult:
+    """Read ``path`` and check it (in ``scene``, a scene file, instead of the one its ``scene`` line names, if
+    given); an unreadable or non-UTF-8 file is a diagnostic too, a file over 10 MiB an InputError."""
     path = Path(path)
     try:
         if path.is_file() and path.stat().st_size > MAX_FILE_BYTES:
@@ -532,4 +534,4 @@ def check_file(path: Path | str) -> CheckResult:
         data = path.read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read {path}: {exc.strerror or exc}") from exc
-    return check_bytes(data, path)
+    return check_bytes(data, path, scene)

@@ -12,13 +12,15 @@ from arms_bt.errors import InputError
 __all__ = ["load_task"]
 
 
-def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
-    """Checked program, the chosen expanded task and the scene's path; InputError otherwise."""
-    result = check_file(path)
+def load_task(path: Path, task: str | None, scene: Path | None = None) -> tuple[Program, Task, Path]:
+    """Checked program, the chosen expanded task and the scene's path; InputError otherwise.
+
+    ``scene``: a scene file to check and run the task in instead of the one its file's ``scene`` line names."""
+    result = check_file(path, scene)
     if not result.ok:
         raise InputError(f"{path}: {len(result.diagnostics)} error(s)", diagnostics=result.diagnostics)
-    program, scene = result.program, result.scene
-    assert program is not None and scene is not None  # a clean check has both
+    program, declaration = result.program, result.scene
+    assert program is not None and declaration is not None  # a clean check has both
     names = [t.name.text for t in program.tasks]
     if task is None:
         if len(names) != 1:
@@ -26,4 +28,4 @@ def load_task(path: Path, task: str | None) -> tuple[Program, Task, Path]:
         task = names[0]
     elif task not in names:
         raise InputError(f"{path} has no task {task!r}; its tasks: {', '.join(names)}")
-    return program, expand_task(program, task), scene.path
+    return program, expand_task(program, task), declaration.path

@@ -74,6 +74,7 @@ def rerun_command(report: dict[str, Any], out: str) -> str:
     words += ["--seed", str(report["seed"]), "--noise", f"{report['noise']:g}"]
     options = report.get("options")
     if isinstance(options, dict):  # the request's own options (arms-bt records them in every report)
+        words += ["--scene", str(options["scene"])] if options.get("scene") else []
         words += ["--all-routes"] if options.get("all_routes") else []
         if report["command"] == "run":
             for spec in options.get("perturb") or []:

@@ -54,7 +54,8 @@ from types import MappingProxyType
 from arms_bt.errors import InputError
 from arms_bt.scene.roles import ROLES
 
-__all__ = ["ROLES", "PoseClass", "SceneDeclaration", "SeedRange", "find_scene", "load_declaration", "shipped_scenes_dir"]
+__all__ = ["ROLES", "PoseClass", "SceneDeclaration", "SeedRange", "find_scene", "load_declaration", "scene_argument",
+           "shipped_scenes_dir"]
 
 _PREFIX = "arms_bt:"
 # The roles are the behaviours' (each behaviour says which role each of its objects must play).
@@ -304,3 +305,20 @@ def find_scene(name: str, task_file: Path) -> Path | None:
         if candidate.is_file():
             return candidate
     return None
+
+
+def scene_argument(text: str) -> Path:
+    """The scene file that ``--scene NAME_OR_PATH`` names: a path (relative to the working folder), or a name looked
+    up as a task file's ``scene "NAME"`` line is, from the working folder upwards, then among the shipped scenes.
+    InputError, listing the scenes there are, when it names none."""
+    base = Path.cwd() / "--scene"  # what find_scene takes for the task file: the working folder is where to look
+    if text.endswith(".xml") or "/" in text or "\\" in text:
+        path = Path(text)
+        if path.is_file():
+            return path.resolve()
+        raise InputError(f"--scene {text}: no such scene file")
+    found = find_scene(text, base)
+    if found is not None:
+        return found.resolve()
+    known = sorted({p.stem for d in search_dirs(text, base) if d.is_dir() for p in d.glob("*.xml")})
+    raise InputError(f"--scene {text}: unknown scene" + (f"; the scenes are {', '.join(known)}" if known else ""))
