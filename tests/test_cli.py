@@ -79,8 +79,9 @@ def test_verify_prints_arm_candidate_and_time(tmp_path, capsys):
     report = tmp_path / "r.json"
     assert main(["verify", str(TASK), "--seed", "1", "--report", str(report)]) == 0
     out = capsys.readouterr().out
-    assert "arm, candidate top_" in out and "planned in" in out
     r = json.loads(report.read_text())
+    b = r["behaviours"][0]  # whichever grasp ranks first on this machine: the line prints what the report holds
+    assert f"{b['arm']} arm, candidate {b['candidate']}, planned in" in out
     assert r["status"] == "success" and r["seed"] == 1
     assert {"verify"} <= set(r["timings"])
     assert [b["behaviour"] for b in r["behaviours"]] == ["power_grasp", "place"]

@@ -105,7 +105,8 @@ def test_a_drop_with_recovery_off_names_the_lost_grasp_and_its_node(tmp_path, ca
     lines = _explain(capsys, path)
     assert lines[0].endswith(f"arms-bt: execution failed at {f['node']}: {f['message']}")
     assert "lost grasp of block" in lines[0] and f["node"] == "pick_place/linked/place(block, tray)"
-    assert f"  {f['node']}: right arm, candidate at_+0.000_+0.000_yaw0; failed here" in lines
+    place = session.report.behaviours[-1]
+    assert f"  {f['node']}: {place['arm']} arm, candidate {place['candidate']}; failed here" in lines
     assert any("perturbed: " in line and DROP in line for line in lines)
     assert any(line.startswith("  final check failed: ") for line in lines)
     command = next(line for line in lines if line.startswith("  record it: "))

@@ -32,3 +32,13 @@ def test_an_unknown_scene_lists_the_known_ones(capsys):
     assert "--scene nowhere: unknown scene; the scenes are carry_bar, handover, impact_nut, tabletop" in capsys.readouterr().err
     assert main(["verify", str(TASKS / "pick_place.task"), "--scene", "no/such.xml"]) == 2
     assert "--scene no/such.xml: no such scene file" in capsys.readouterr().err
+
+
+def test_eval_runs_every_job_in_the_scene_given(tmp_path, capsys):
+    out = tmp_path / "eval"
+    assert main(["eval", str(DATA / "far_block.task"), "--scene", "tabletop", "--seeds", "1", "--noise", "0.003",
+                 "--out", str(out), "--workers", "1"]) == 0
+    (row,) = [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+    assert row["status"] == "success" and row["perturbation"].startswith("scene=")
+    assert row["perturbation"].endswith("models/scenes/tabletop.xml")
+    capsys.readouterr()

@@ -35,6 +35,7 @@ def add_parser(sub: Any) -> None:
     e.add_argument("--workers", type=int, help="worker processes (default: the machine's cores; with ray: the cluster's CPUs)")
     e.add_argument("--backend", choices=("local", "ray"), default="local", help="local processes (default) or Ray")
     e.add_argument("--ray-address", metavar="ADDRESS", help="a running Ray cluster (auto, or ray://HOST:10001); default: a local Ray")
+    e.add_argument("--scene", metavar="NAME_OR_PATH", help="run every job in this scene, as for `arms-bt run --scene`")
     e.add_argument("--perturb", action="append", default=[], metavar="KIND:ARGS@WHEN",
                    help="a perturbation of every job, as for `arms-bt run --perturb` (repeatable)")
     e.add_argument("--monitor", choices=("on", "off"), default="on", help="as for `arms-bt run` (default on)")
@@ -48,14 +49,16 @@ def run(args: argparse.Namespace) -> int:
     from arms_bt.evaluation.evaluate import SUMMARY, evaluate
     from arms_bt.evaluation.jobs import conditions, make_jobs, parse_noises, parse_seeds
     from arms_bt.physics.perturb import Perturbation
+    from arms_bt.scene.declaration import scene_argument
 
     for spec in args.perturb:
         try:
             Perturbation.parse(spec)
         except ValueError as exc:
             raise InputError(f"--perturb {exc}") from None
+    scene = scene_argument(args.scene) if args.scene is not None else None
     jobs = make_jobs(list(args.files), args.task, parse_seeds(args.seeds), parse_noises(args.noise),
-                     conditions(args.perturb, args.monitor == "on", args.recovery == "on"))
+                     conditions(args.perturb, args.monitor == "on", args.recovery == "on", scene))
     if args.ray_address is not None and args.backend != "ray":
         raise InputError("--ray-address needs --backend ray")
     outcome = evaluate(jobs, args.out, workers=args.workers, backend=args.backend, ray_address=args.ray_address,

@@ -41,17 +41,22 @@ class Job:
 SEPARATOR = " ; "
 
 
-def conditions(perturb: list[str], monitor: bool = True, recovery: bool = True) -> str | None:
+SCENE = "scene="  # the prefix of a job's scene override in its conditions (--scene)
+
+
+def conditions(perturb: list[str], monitor: bool = True, recovery: bool = True, scene: Path | None = None) -> str | None:
     """The ``perturbation`` field of a job run under these conditions (None for a plain run)."""
-    parts = [*perturb, *(["monitor=off"] if not monitor else []), *(["recovery=off"] if not recovery else [])]
+    parts = [*perturb, *(["monitor=off"] if not monitor else []), *(["recovery=off"] if not recovery else []),
+             *([SCENE + str(scene)] if scene is not None else [])]
     return SEPARATOR.join(parts) or None
 
 
-def parse_conditions(text: str | None) -> tuple[list[str], bool, bool]:
-    """(perturbation specs, monitor, recovery) back from a job's ``perturbation`` field."""
+def parse_conditions(text: str | None) -> tuple[list[str], bool, bool, Path | None]:
+    """(perturbation specs, monitor, recovery, scene override) back from a job's ``perturbation`` field."""
     parts = text.split(SEPARATOR) if text else []
-    return ([p for p in parts if p not in ("monitor=off", "recovery=off")], "monitor=off" not in parts,
-            "recovery=off" not in parts)
+    scene = next((Path(p.removeprefix(SCENE)) for p in parts if p.startswith(SCENE)), None)
+    return ([p for p in parts if p not in ("monitor=off", "recovery=off") and not p.startswith(SCENE)],
+            "monitor=off" not in parts, "recovery=off" not in parts, scene)
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -93,20 +98,22 @@ def file_hash(path: Path) -> str:
 
 def make_jobs(files: list[Path], task: str | None, seeds: list[int], noises: list[float],
               perturbation: str | None = None) -> list[Job]:
-    """Every (file, task, noise, seed): with no ``task``, each task of each file; InputError for a bad file."""
+    """Every (file, task, noise, seed): with no ``task``, each task of each file; InputError for a bad file (checked
+    in the conditions' scene override, where they have one)."""
     from arms_bt.dsl.checker import check_file
     from arms_bt.dsl.load import load_task
 
+    scene = parse_conditions(perturbation)[3]
     jobs: list[Job] = []
     for path in files:
         if not path.is_file():
             raise InputError(f"{path}: no such file")
         digest = file_hash(path)
         if task is not None:
-            load_task(path, task)  # InputError for a bad file or a missing task
+            load_task(path, task, scene)  # InputError for a bad file or a missing task
             names = [task]
         else:
-            result = check_file(path)
+            result = check_file(path, scene)
             if not result.ok or result.program is None:
                 raise InputError(f"{path}: {len(result.diagnostics)} error(s)", diagnostics=result.diagnostics)
             names = [t.name.text for t in result.program.tasks]

@@ -139,9 +139,9 @@ def run_job(job: Job, scenes: dict[Path, SceneModel] | None = None) -> dict[str,
     try:
         from arms_bt.physics.perturb import Perturbation
 
-        specs, monitor, recovery = parse_conditions(job.perturbation)
+        specs, monitor, recovery, scene = parse_conditions(job.perturbation)
         request = Request(path, job.task, job.seed, job.noise, perturb=tuple(Perturbation.parse(p) for p in specs),
-                          monitor=monitor, recovery=recovery)
+                          monitor=monitor, recovery=recovery, scene=scene)
         session = Session(request, "run", scenes=scenes)
         try:
             session.run()
