@@ -56,13 +56,17 @@ def test_out_of_range_options_exit_2_with_a_one_line_reason(args, says):
     assert done.returncode == 2 and says.encode() in done.stderr and b"Traceback" not in done.stderr
 
 
-def test_a_failure_under_large_noise_says_the_noise_may_be_the_cause(tmp_path):
+FAR_BLOCK = ROOT / "tests" / "data" / "far_block.task"  # the block out of both arms' reach: it fails at any noise
+
+
+@pytest.mark.parametrize(("noise", "noted"), [("0.05", True), ("0.005", False)])
+def test_a_failure_under_large_noise_says_the_noise_may_be_the_cause(tmp_path, noise, noted):
     report = tmp_path / "r.json"
-    done = arms_bt("verify", str(TASK), "--noise", "0.05", "--seed", "2", "--report", str(report))  # seed 2: 5 cm of noise defeats it
+    done = arms_bt("verify", str(FAR_BLOCK), "--noise", noise, "--seed", "2", "--report", str(report))
     assert done.returncode == 1
-    assert b"the noise may be the cause" in done.stderr
+    assert (b"the noise may be the cause" in done.stderr) is noted  # said from 1 cm of noise up, not below
     r = read_report(report)  # strict JSON: no NaN, no Infinity
-    assert r is not None and r["status"] == "failure" and r["noise"] == 0.05
+    assert r is not None and r["status"] == "failure" and r["noise"] == float(noise)
 
 
 def test_a_file_with_errors_leaves_a_report_that_says_error_with_exit_2(tmp_path):
