@@ -122,14 +122,14 @@ def test_internal_error_is_one_line(monkeypatch, capsys):
 
 
 def test_far_left_block_only_the_left_arm_reaches(tmp_path, capsys):
-    seed = "8"  # the block lies at y = 0.60 m, beyond the right arm's reach
+    seed, scene = "8", str(DATA / "scenes" / "left_block.xml")  # the block at y 0.66-0.68, beyond the right arm's reach
     report = tmp_path / "r.json"
-    assert main(["verify", str(TASK), "--seed", seed, "--report", str(report)]) == 0
+    assert main(["verify", str(TASK), "--scene", scene, "--seed", seed, "--report", str(report)]) == 0
     assert {b["arm"] for b in json.loads(report.read_text())["behaviours"]} == {"left"}
     forced = tmp_path / "right.task"
     forced.write_text('scene "tabletop"\ntask t {\n    linked {\n        beh power_grasp(block) arm right\n'
                       '        beh place(block, tray)\n    }\n}\n')
-    assert main(["verify", str(forced), "--seed", seed, "--report", str(report)]) == 1
+    assert main(["verify", str(forced), "--scene", scene, "--seed", seed, "--report", str(report)]) == 1
     failure = json.loads(report.read_text())["failure"]
     assert failure["node"] == "t/linked/power_grasp(block) arm right"
     assert failure["tried"] == sum(failure["counts"].values()) == 8

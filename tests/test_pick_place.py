@@ -7,6 +7,7 @@ from pathlib import Path
 
 import py_trees
 import pytest
+from conftest import DATA
 from py_trees.common import Status
 
 from arms_bt.executive.execute import Executor
@@ -94,7 +95,8 @@ task t {
 '''
     task = tmp_path / "routes.task"
     task.write_text(source)
-    session = Session(Request(task, None, seed=8, noise=0.003), "run")  # seed 8: only the left arm reaches
+    # left_block.xml seeds the block at y 0.66-0.68: only the left arm reaches it
+    session = Session(Request(task, None, seed=8, noise=0.003, scene=DATA / "scenes" / "left_block.xml"), "run")
     session.run()
     r = session.report
     assert r.status == "success"

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import py_trees
 import pytest
-from conftest import ROOT
+from conftest import DATA, ROOT
 
 from arms_bt.commands.cli import main
 from arms_bt.dsl import check_file
@@ -81,10 +81,14 @@ def test_all_constructs_verifies(tmp_path: Path, capsys):
     assert [b["behaviour"] for b in r["behaviours"]] == ["power_grasp", "place"]
 
 
+LEFT_BLOCK = DATA / "scenes" / "left_block.xml"
+
+
 def test_regrasp_falls_back_to_the_other_hand(tmp_path: Path, capsys):
     report = tmp_path / "r.json"
-    # seed 8: the block lies beyond the right hand's reach, so both right-hand routes fail
-    assert main(["verify", str(ROOT / "tasks" / "regrasp.task"), "--seed", "8", "--report", str(report)]) == 0
+    # the block lies beyond the right hand's reach (left_block.xml seeds it at y 0.66-0.68), so both right-hand routes fail
+    assert main(["verify", str(ROOT / "tasks" / "regrasp.task"), "--scene", str(LEFT_BLOCK), "--seed", "8",
+                 "--report", str(report)]) == 0
     r = json.loads(report.read_text())
     assert r["routes"] == {"regrasp/choose": "route other_hand"}
     assert {b["arm"] for b in r["behaviours"]} == {"left"}
