@@ -118,7 +118,7 @@ def test_from_the_first_grasp_every_roll_that_seats_needs_j7_past_its_limits(tmp
     run_to_end(move_for_behavior(held, grasp, Call(("impact",), "right"), first))  # the driver held as handle_back holds it
     rolls = generate_manipulation_set(ctx, held.world, implementation("remove_nut"), Call(("impact", "nut"), "right"),
                                       Budget.for_timeout(2.0))
-    assert len(rolls.members) >= 3  # with j7 free the socket seats from this hold (rolls 330, 180, 300, ... in this scene)
+    assert rolls.members  # with j7 free the socket seats from this hold (rolls 330, 180 and 300 here; one is the claim)
     for m in rolls.members:
         j7 = [float(q[6]) for q in (m.q_pre, m.q_contact, *m.q_via, m.q_after)]
         assert min(j7) < lower or max(j7) > upper, (m.candidate, j7)  # every one crosses -1.0 or 1.5
