@@ -23,6 +23,7 @@ from __future__ import annotations
 import functools
 import os
 import re
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -259,6 +260,7 @@ class Counts:
 
 
 COUNTS: dict[str, Counts] = {}
+MAX_CHECK_SECONDS = 2.0  # [s] per checked case
 
 
 def run_case(source: str | bytes, path: Path = TASK_PATH, kind: str = "", heavy: bool = True) -> CheckResult:
@@ -266,7 +268,12 @@ def run_case(source: str | bytes, path: Path = TASK_PATH, kind: str = "", heavy:
 
     ``heavy=False`` stops after compiling (no dot text, no tick).
     """
+    started = time.perf_counter()
     result = check_bytes(source, path) if isinstance(source, bytes) else check_source(source, path)
+    took = time.perf_counter() - started
+    # a guard against a check that grows without bound on some input (defines doubling per level, say), not a
+    # timing: a generated file checks in milliseconds, so even a loaded machine stays far below it
+    assert took < MAX_CHECK_SECONDS, f"check took {took:.1f} s"
     counts = COUNTS.setdefault(kind, Counts())
     assert_located(result.source, result.diagnostics)
     if not result.ok:
