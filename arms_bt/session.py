@@ -20,7 +20,7 @@ from arms_bt.dsl.load import load_task
 from arms_bt.errors import TaskFailed
 from arms_bt.executive.plan import Failure
 from arms_bt.manipulation.behaviour import Outcome
-from arms_bt.observe.report import Report
+from arms_bt.observe.report import Report, failure_line
 from arms_bt.outcomes import RunPhase, RunStatus
 from arms_bt.reasons import Reason
 
@@ -208,15 +208,7 @@ class Session:
         self.report.phase = RunPhase.DONE
 
     def _failure_text(self) -> str:
-        """The failed node and why; where recovery had re-entered the group at that node, what sent it there."""
-        f = self.report.failure or {}
-        text = f"{f.get('node')}: {f.get('message') or f.get('reason')}"
-        last = self.report.recoveries[-1] if self.report.recoveries else None
-        if last is not None and last.get("at") == f.get("node"):
-            text += f" (re-entered there after: {last.get('why')})"
-        if f.get("first_cause"):
-            text += f"; first: {f['first_cause']}"
-        return text
+        return failure_line(self.report.failure or {}, self.report.recoveries)
 
 
 def recording_name(task: str, seed: int) -> str:

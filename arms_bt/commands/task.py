@@ -281,21 +281,23 @@ def _summary(report: Report) -> None:
 
 def _routes(report: Report, out: TextIO) -> None:
     """Each choose's alternatives: the route taken, why each one before it was not, and those not tried."""
+    from arms_bt.observe.report import counts_text
+
     for o in report.route_outcomes:
         line = f"  {o['choose']}: {o['route']}: {o['status']}"
         f = o.get("failure")
         if f:
-            counts = ", ".join(f"{n} {k}" for k, n in f["counts"].items())
-            line += f" at {f['node']}: {f['message']}" + (f"; {f['tried']} candidates: {counts}" if f["tried"] else "")
+            line += f" at {f['node']}: {f['message']}" + (f"; {f['tried']} candidates: {counts_text(f['counts'])}" if f["tried"] else "")
         print(line, file=out)
 
 
 def _print_failure(report: Report, exc: TaskFailed) -> None:
+    from arms_bt.observe.report import counts_text
+
     print(f"arms-bt: {exc}", file=sys.stderr)
     f = report.failure
     if f and f.get("counts"):
-        counts = ", ".join(f"{n} {k}" for k, n in f["counts"].items())
-        print(f"  {f['tried']} candidates: {counts}", file=sys.stderr)
+        print(f"  {f['tried']} candidates: {counts_text(f['counts'])}", file=sys.stderr)
     if report.noise >= NOISE_WARNING:
         print(f"  note: with --noise {report.noise:g} the estimate is off by about {report.noise * 1000:.0f} mm per axis "
               "(and ten times that in radians): the noise may be the cause", file=sys.stderr)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -115,3 +116,21 @@ def read_report_json(path: Path) -> object:
         raise InputError(f"{path}:{exc.lineno}:{exc.colno}: not a JSON report: {exc.msg}") from exc
     except RecursionError as exc:
         raise InputError(f"{path}: not a JSON report: nested too deeply") from exc
+
+
+def counts_text(counts: Mapping[str, int]) -> str:
+    """A failure's candidates by reason, as every command prints them: "7 no IK (contact), 1 in collision with table"."""
+    return ", ".join(f"{n} {reason}" for reason, n in counts.items())
+
+
+def failure_line(failure: Mapping[str, Any], recoveries: Sequence[Mapping[str, Any]] = ()) -> str:
+    """The failed node and why, as the one line of a failed verify or run says it (after "verification failed at "
+    or "execution failed at "): where recovery had re-entered the group at that node, what sent it there; where
+    the node had failed before, what physics showed the first time. Explain rebuilds the same line from a report."""
+    text = f"{failure.get('node')}: {failure.get('message') or failure.get('reason')}"
+    last = recoveries[-1] if recoveries else None
+    if last is not None and last.get("at") == failure.get("node"):
+        text += f" (re-entered there after: {last.get('why')})"
+    if failure.get("first_cause"):
+        text += f"; first: {failure['first_cause']}"
+    return text

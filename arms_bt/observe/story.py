@@ -10,6 +10,7 @@ import shlex
 from typing import Any
 
 from arms_bt.errors import InputError
+from arms_bt.observe.report import counts_text, failure_line
 
 __all__ = ["check_shape", "rerun_command", "story"]
 
@@ -95,13 +96,8 @@ def failure_text(report: dict[str, Any]) -> str:
     if report.get("phase") == "execution" and message.startswith("final check: "):
         return f"arms-bt: {message}"
     stage = "verification" if report.get("phase") == "verification" or report["command"] == "verify" else "execution"
-    text = f"arms-bt: {stage} failed at {f.get('node')}: {message}"
-    recoveries = report.get("recoveries") or []
-    if stage == "execution" and recoveries and recoveries[-1].get("at") == f.get("node"):
-        text += f" (re-entered there after: {recoveries[-1].get('why')})"
-    if f.get("first_cause"):
-        text += f"; first: {f['first_cause']}"
-    return text
+    recoveries = (report.get("recoveries") or []) if stage == "execution" else []
+    return f"arms-bt: {stage} failed at {failure_line(f, recoveries)}"
 
 
 def _headline(report: dict[str, Any]) -> str:
@@ -125,7 +121,7 @@ def _candidates(failure: dict[str, Any], indent: str) -> list[str]:
     counts = _counts(failure)
     if not counts:
         return []
-    lines = [f"{indent}{failure.get('tried', sum(counts.values()))} candidates: " + ", ".join(f"{n} {k}" for k, n in counts.items())]
+    lines = [f"{indent}{failure.get('tried', sum(counts.values()))} candidates: {counts_text(counts)}"]
     hits = [f"{n} with {k[len(COLLISION):]}" for k, n in counts.items() if k.startswith(COLLISION)]
     if hits:
         lines.append(f"{indent}collisions: {', '.join(hits)}")
