@@ -137,7 +137,7 @@ class Verifier:
                 call = beh.call(arm)
                 result = generate_manipulation_set(self.ctx, world, behaviour, call, budget, opts.max_candidates)
                 blocked = blocked_by_idle_arm(self.ctx, world, arm, result) if result.members else None
-                result = self._idle_arm_away(world, behaviour, beh, call, budget, result)
+                result = self._idle_arm_away(world, behaviour, call, budget, result, opts.max_candidates)
                 left_out = max(left_out, result.left_out)
                 passes: list[ManipulationSetResult] = [result]
                 while passes:
@@ -167,8 +167,10 @@ class Verifier:
                         t0 = time.perf_counter()
                     if blocked is not None and not (budget.exhausted or budget.guard_fired):
                         # the survivors are spent: the candidates that the idle arm alone blocked, with it moved away
-                        again = self._idle_arm_again(world, behaviour, call, budget, blocked, opts.max_candidates)
+                        idle, ids = blocked
                         blocked = None
+                        cleared = self._idle_arm_at_rest(world, behaviour, call, budget, idle, opts.max_candidates)
+                        again = only(cleared, ids) if cleared is not None else None
                         if again is not None:  # each retried candidate counts once, by its new outcome
                             retried = {m.id for m in again.members} | {t.candidate for t in again.rejected}
                             counts.subtract(t.outcome for t in result.rejected if t.candidate in retried)
@@ -183,26 +185,22 @@ class Verifier:
         self.work.update(Counter(budget.tally()) - accounted)
         self._fail(_node_failure(beh.node_id, counts, budget, yielded, left_out, opts.max_candidates))
 
-    def _idle_arm_away(self, world: WorldState, behaviour: Behaviour, beh: BehSeq, call: Call, budget: Budget,
-                       result: ManipulationSetResult) -> ManipulationSetResult:
+    def _idle_arm_away(self, world: WorldState, behaviour: Behaviour, call: Call, budget: Budget,
+                       result: ManipulationSetResult, max_candidates: int | None) -> ManipulationSetResult:
         """The set again with the other arm at rest, where it alone blocked every candidate (executive/idle_arm.py)."""
         idle = blocking_arm(self.ctx, world, call.arm, result)
-        cleared = clear_idle_arm(self.ctx, world, idle, budget) if idle is not None else None
-        if cleared is None:
-            return result
-        retry = generate_manipulation_set(self.ctx, cleared[0], behaviour, call, budget, beh.options.max_candidates)
-        return with_idle_move(retry, cleared[1]) if retry.members else result
+        again = self._idle_arm_at_rest(world, behaviour, call, budget, idle, max_candidates) if idle is not None else None
+        return again if again is not None and again.members else result
 
-    def _idle_arm_again(self, world: WorldState, behaviour: Behaviour, call: Call, budget: Budget,
-                        blocked: tuple[str, frozenset[str]], max_candidates: int | None) -> ManipulationSetResult | None:
-        """The candidates that the idle arm blocked (``blocked``: the arm and their ids), generated again with that arm
-        moved to its rest pose first; None where no path takes it there."""
-        idle, ids = blocked
+    def _idle_arm_at_rest(self, world: WorldState, behaviour: Behaviour, call: Call, budget: Budget, idle: str,
+                          max_candidates: int | None) -> ManipulationSetResult | None:
+        """The set generated again with ``idle`` moved to its rest pose first (each member carries that move);
+        None where no path takes it there."""
         cleared = clear_idle_arm(self.ctx, world, idle, budget)
         if cleared is None:
             return None
         again = generate_manipulation_set(self.ctx, cleared[0], behaviour, call, budget, max_candidates)
-        return with_idle_move(only(again, ids), cleared[1])
+        return with_idle_move(again, cleared[1])
 
     def _fail(self, failure: Failure) -> None:
         self.failures.pop(failure.node, None)  # re-inserted: the last node to fail comes last
@@ -253,8 +251,8 @@ def _node_failure(node: str, counts: Counter[Rejection], budget: Budget, yielded
                   cap: int | None = None) -> Failure:
     failure = _why_failed(node, counts, budget, yielded)
     if left_out and failure.own:  # say what the option hid: "10 of 24 candidates tried (max_candidates=10)"
-        failure = replace(failure, message=f"{failure.message}; {cap} of {cap + left_out if cap else left_out} candidates "
-                                           f"tried (max_candidates={cap})")
+        failure = replace(failure, message=f"{failure.message}; {cap} of {(cap or 0) + left_out} candidates tried "
+                                           f"(max_candidates={cap})")
     return failure
 
 
