@@ -81,21 +81,10 @@ def resolve_scene(target: str) -> SceneDeclaration:
 
 def candidate_counts(path: Path) -> dict[str | None, int]:
     """How many candidates a set file holds, per secondary (key ``None``: one set whatever the secondary)."""
-    try:
-        with open(path, encoding="utf-8") as f:
-            data = json.load(f)
-    except (OSError, ValueError):
-        return {}
-    if not isinstance(data, dict):
-        return {}
-    keyed = data.get("surfaces") or data.get("secondaries")
-    if isinstance(keyed, dict):
-        return {str(k): len(v) for k, v in keyed.items() if isinstance(v, list)}
-    candidates = data.get("candidates")
-    if not isinstance(candidates, list):
-        return {}
-    secondary = data.get("secondary")
-    return {secondary if isinstance(secondary, str) else None: len(candidates)}
+    from arms_bt.dsl.sets_index import read_entry
+
+    entry = read_entry(path)
+    return dict(entry.counts) if entry is not None else {}
 
 
 def offers(scene: SceneDeclaration, spec: BehaviourSpec) -> list[Offer]:
@@ -111,7 +100,7 @@ def offers(scene: SceneDeclaration, spec: BehaviourSpec) -> list[Offer]:
         entry = set_entry(primary, spec.name)
         if entry is None:
             continue
-        counts = candidate_counts(entry.path)
+        counts = entry.counts
         if spec.max_objects < 2 or len(fits) < 2:
             found.append(Offer(spec.name, (primary,), sum(counts.values()) if counts else None))
             continue

@@ -23,7 +23,7 @@ from pathlib import Path
 from arms_bt import caches
 from arms_bt.resources import manipulation_dir
 
-__all__ = ["SetEntry", "set_entry", "set_path", "sets_root"]
+__all__ = ["SetEntry", "read_entry", "set_entry", "set_path", "sets_root"]
 
 
 class SetEntry:
@@ -31,13 +31,14 @@ class SetEntry:
 
     A plain class, not a dataclass: ``arms-bt check`` imports this module, and a dataclass costs a millisecond."""
 
-    __slots__ = ("path", "secondaries")
+    __slots__ = ("counts", "path", "secondaries")
 
-    def __init__(self, path: Path, secondaries: frozenset[str] | None) -> None:
+    def __init__(self, path: Path, secondaries: frozenset[str] | None, counts: dict[str | None, int] | None = None) -> None:
         self.path, self.secondaries = path, secondaries
+        self.counts = counts or {}  # candidates per secondary (key None: one set, whatever the secondary)
 
     def __repr__(self) -> str:
-        return f"SetEntry({self.path!r}, {self.secondaries!r})"
+        return f"SetEntry({self.path!r}, {self.secondaries!r}, {self.counts!r})"
 
     def has(self, secondary: str) -> bool:
         return self.secondaries is None or secondary in self.secondaries
@@ -54,7 +55,11 @@ def set_path(obj: str, behaviour: str, root: Path | None = None) -> Path:
 
 def set_entry(obj: str, behaviour: str, root: Path | None = None) -> SetEntry | None:
     """The set file of ``behaviour`` on ``obj``, or ``None`` when there is none."""
-    path = set_path(obj, behaviour, root)
+    return read_entry(set_path(obj, behaviour, root))
+
+
+def read_entry(path: Path) -> SetEntry | None:
+    """What the set file at ``path`` holds, or ``None`` when there is no such file."""
     try:
         stat = os.stat(path)
     except OSError:
@@ -77,11 +82,14 @@ def _read(path: str, mtime_ns: int, size: int) -> SetEntry:
         return SetEntry(Path(path), None)
     keyed = data.get("surfaces") or data.get("secondaries")
     if isinstance(keyed, dict):
-        return SetEntry(Path(path), frozenset(str(k) for k in keyed))
+        counts: dict[str | None, int] = {str(k): len(v) for k, v in keyed.items() if isinstance(v, list)}
+        return SetEntry(Path(path), frozenset(str(k) for k in keyed), counts)
+    candidates = data.get("candidates")
     secondary = data.get("secondary")
+    counts = {secondary if isinstance(secondary, str) else None: len(candidates)} if isinstance(candidates, list) else {}
     if isinstance(secondary, str):
-        return SetEntry(Path(path), frozenset({secondary}))
-    return SetEntry(Path(path), None)
+        return SetEntry(Path(path), frozenset({secondary}), counts)
+    return SetEntry(Path(path), None, counts)
 
 
 caches.register(_read.cache_clear)
