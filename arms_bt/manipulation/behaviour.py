@@ -57,7 +57,7 @@ if TYPE_CHECKING:
     from arms_bt.world import pose
     from arms_bt.world.pose import Mat4
     from arms_bt.world.state import WorldState
-else:
+else:  # not from parts.py: parts names the two-arm modules, which import this one (a ring the layers test refuses)
     model = lazy_module("arms_bt.scene.model")
     phases = lazy_module("arms_bt.manipulation.phases")
     pose = lazy_module("arms_bt.world.pose")

@@ -21,7 +21,6 @@ from importlib import import_module
 from types import MappingProxyType, ModuleType
 from typing import Any
 
-from arms_bt import caches
 from arms_bt.errors import Unsupported
 from arms_bt.manipulation.behaviour import Behaviour
 from arms_bt.manipulation.spec import NODE_OPTIONS, ROLES, BehaviourSpec, OptionSpec
@@ -36,7 +35,6 @@ REGISTRY: Mapping[str, BehaviourSpec] = MappingProxyType({m.SPEC.name: m.SPEC fo
 """Every behaviour of the library, by name."""
 
 _INSTANCES: dict[str, Behaviour] = {}
-caches.register(_INSTANCES.clear)  # instances hold no state of a run: dropping them is for symmetry only
 
 
 def get(name: str) -> BehaviourSpec:
