@@ -7,7 +7,7 @@ it. This module imports nothing heavy: ``arms-bt check`` loads it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 __all__ = ["Call"]
 
@@ -31,10 +31,6 @@ class Call:
     def primary(self) -> str:
         return self.objects[0]
 
-    @property
-    def secondary(self) -> str | None:
-        return self.objects[1] if len(self.objects) > 1 else None
-
     def option(self, key: str, default: object = None) -> object:
         """The option's value, or ``default`` where the node does not give it."""
         return dict(self.options).get(key, default)
@@ -44,7 +40,3 @@ class Call:
         value = self.option(key, default)
         assert isinstance(value, int | float), f"option {key!r} is not a number: {value!r}"
         return float(value)
-
-    def on(self, arm: str) -> Call:
-        """The same call performed by another arm."""
-        return replace(self, arm=arm)

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from arms_bt.scene.declaration import SceneDeclaration, load_declaration
+from arms_bt.scene.model import GRIP_OPEN
 
 __all__ = ["LIFT", "PAD_REACH", "PLACE_APPROACH", "PLACE_CLEARANCE", "PREGRASP", "RETREAT", "SetSource", "box_grasps",
            "hand_box", "header", "hex_nut", "rot", "site_frame", "surface_grid", "transform", "tray_room"]
@@ -112,14 +113,13 @@ def surface_grid(half_extent: NDArray[np.float64], object_half_height: float, st
     return out
 
 
-GRIP_SPAN = 0.05  # [m] the open hand's finger travel: a box with every horizontal half size within it can be grasped every way
 TOP_GRASP_HEIGHT = 0.01  # [m] tool site above the box centre in a top grasp
 
 
 def hand_box(source: SetSource, obj: str) -> NDArray[np.float64] | None:
     """The half sizes of ``obj`` where it is one box that the open hand spans across either pair of vertical faces."""
     half = source.box(obj)
-    return half if half is not None and max(half[0], half[1]) <= GRIP_SPAN else None
+    return half if half is not None and max(half[0], half[1]) <= GRIP_OPEN else None  # the open hand's finger travel
 
 
 def box_grasps(half: NDArray[np.float64]) -> list[dict[str, Any]]:

@@ -54,7 +54,6 @@ PUSH_TOLERANCE = 0.01  # [m] the object ends within this of where W_model has it
 UPRIGHT = 0.94  # cos(20 deg): an object tilted further than this from resting on its base is not pushed
 # the set's geometry (generate): the closed fingers, the leading one's outer face 12 mm ahead of the site along y
 PAD_HALF_WIDTH = 0.012  # [m] the leading finger's outer face, closed, from the site along y (wam_arm.xml: pads 12 mm thick)
-PAD_REACH = 0.02  # [m] the pads end this far past the site along its z
 GAP = 0.005  # [m] the leading finger stops this far short of the face before the push
 TIP_CLEARANCE = 0.008  # [m] fingertips above the surface
 APPROACH = 0.10  # [m] the pre-pose above the contact pose
@@ -168,7 +167,7 @@ def generate(source: SetSource, obj: str) -> dict[str, Any] | None:
     half = g.hand_box(source, obj)
     if half is None:
         return None
-    height = -half[2] + TIP_CLEARANCE + PAD_REACH  # the site above the centre: fingertips TIP_CLEARANCE above the support
+    height = -half[2] + TIP_CLEARANCE + g.PAD_REACH  # the site above the centre: fingertips TIP_CLEARANCE above the support
     out = []
     for k in range(4):
         yaw = k * np.pi / 2
