@@ -12,8 +12,6 @@ from pathlib import Path
 from typing import Any
 
 from arms_bt.errors import InputError
-from arms_bt.observe.report import read_report_json
-from arms_bt.observe.story import check_shape, story
 from arms_bt.outcomes import ExitCode
 
 __all__ = ["add_parser", "read_report", "run"]
@@ -32,12 +30,17 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Print the story of ``args.report``; 0 once it is read, InputError when it cannot be."""
+    from arms_bt.observe.story import story  # here: every command builds the CLI's parsers, only explain tells
+
     print("\n".join(story(read_report(args.report), rerun=args.rerun)))
     return ExitCode.OK
 
 
 def read_report(path: Path) -> dict[str, Any]:
     """The report at ``path``; InputError (one line) when it is missing, not JSON or not an arms-bt report."""
+    from arms_bt.observe.report import read_report_json
+    from arms_bt.observe.story import check_shape
+
     data = read_report_json(path)
     try:
         return check_shape(data)

@@ -21,13 +21,14 @@ import sys
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from arms_bt import interrupts
-from arms_bt.dsl.diagnostics import Diagnostic, format_diagnostic
-from arms_bt.dsl.fmt import format_bytes
 from arms_bt.errors import InputError
 from arms_bt.outcomes import ExitCode
+
+if TYPE_CHECKING:
+    from arms_bt.dsl.diagnostics import Diagnostic
 
 
 def add_parser(sub: Any) -> None:
@@ -66,6 +67,9 @@ def _fmt_paths(names: Sequence[str]) -> list[Path | None]:
 
 def run_fmt(names: Sequence[str], check: bool) -> int:
     """``arms-bt fmt``: rewrite (or with ``check``, only list) the files whose layout is not canonical."""
+    from arms_bt.dsl.diagnostics import format_diagnostic  # here: every command builds the CLI's parsers, only fmt formats
+    from arms_bt.dsl.fmt import format_bytes
+
     worst, changed, unchanged, bad = ExitCode.OK, 0, 0, 0
     paths = _fmt_paths(names)
     for path in paths:

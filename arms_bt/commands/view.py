@@ -9,20 +9,19 @@ another machine); Ctrl-C stops it. The viewer is rerun's own; this command only 
 from __future__ import annotations
 
 import argparse
-import os
-import signal
-import socket
-import subprocess
 import sys
-import tempfile
-import time
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 from urllib.parse import quote
 
 from arms_bt import settings
 from arms_bt.errors import InputError, OutputFailed
 from arms_bt.outcomes import ExitCode
+
+if TYPE_CHECKING:
+    import subprocess
+
+# subprocess, socket and the like are imported where the viewer starts: every command builds the CLI's parsers
 
 __all__ = ["add_parser", "run", "web_url"]
 
@@ -47,6 +46,9 @@ def web_url(port: int, grpc_port: int) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    import subprocess
+    import tempfile
+
     path: Path = args.file
     if not path.is_file():
         raise InputError(f"{path}: no such recording")
@@ -73,6 +75,10 @@ def run(args: argparse.Namespace) -> int:
 
 def _stop(proc: subprocess.Popen[str]) -> None:
     """The viewer and whatever it started: SIGTERM to its process group, SIGKILL after 5 s."""
+    import os
+    import signal
+    import subprocess
+
     for sig in (signal.SIGTERM, signal.SIGKILL):
         try:
             os.killpg(proc.pid, sig)
@@ -87,6 +93,9 @@ def _stop(proc: subprocess.Popen[str]) -> None:
 
 def _wait_listening(proc: subprocess.Popen[str], port: int, log: IO[str]) -> None:
     """Until the web viewer accepts connections; OutputFailed with rerun's last words if it ends first or never does."""
+    import socket
+    import time
+
     deadline = time.monotonic() + START_TIMEOUT
     while time.monotonic() < deadline:
         if proc.poll() is not None:
