@@ -117,10 +117,10 @@ def kernel() -> ModuleType | SimpleNamespace:
         folder = settings.cache_dir() / _tag()
         try:
             path = _path(folder)
-            if path.exists() and _seal(path).exists() and not _intact(path):
-                print(f"arms-bt: the compiled kernels in {folder} are damaged (not the file their build sealed); "
-                      "building them again", file=sys.stderr)
             if not _intact(path):
+                if path.exists() and _seal(path).exists():  # sealed and changed since (unsealed: an older arms-bt's)
+                    print(f"arms-bt: the compiled kernels in {folder} are damaged (not the file their build sealed); "
+                          "building them again", file=sys.stderr)
                 build(folder)
             return _load_extension(path)
         except (OSError, subprocess.SubprocessError, ImportError) as exc:
