@@ -48,8 +48,9 @@ SPEC = BehaviourSpec(
 
 PUSH_STEPS = 4  # poses along the push (IK solved for each): joint-space legs between them stay near the straight line
 BACK_OFF = 0.01  # [m] the hand draws back this far along the push before it lifts (lifting at the face drags it)
-SETTLE_SHORT = 0.006  # [m] the push is commanded this much further: a motion counts as finished within the servos'
-# settling tolerance (SETTLE_TOL, 0.01 rad), which leaves the hand about 6 mm short of its last sample here
+SETTLE_SHORT = 0.006  # [m] the push is commanded this much past its end, as remove_nut's seat is past the face (PRESS):
+# the position servos push through a joint error (kp x error is the force that slides the block), and the leg counts
+# as finished within SETTLE_TOL; measured (seed 0, 3 mm): the push leg ended 0.0098 rad behind, the hand 8 mm short
 PUSH_TOLERANCE = 0.01  # [m] the object ends within this of where W_model has it
 UPRIGHT = 0.94  # cos(20 deg): an object tilted further than this from resting on its base is not pushed
 # the set's geometry (generate): the closed fingers, the leading one's outer face 12 mm ahead of the site along y
